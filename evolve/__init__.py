@@ -1,0 +1,18 @@
+"""evolve: time-domain, multi-pass short-pitch rail corrugation evolution engine.
+
+Conventions (used throughout the package)
+-----------------------------------------
+* SI units everywhere (m, N, s, kg, Pa, Hz). Case files convert only at the edge, in keys
+  that say so (``speed_kmh``, ``roughness_amplitude_um``).
+* ``X``: position along the rail (m), fixed to the track; wheels travel towards **+X** at
+  speed ``V > 0``.
+* Roughness ``r(X)`` is **positive downwards** (a dip); wear adds to ``r``.
+* Patch coordinate ``x = X - X_w`` with the leading edge at ``x = +a``.
+* Frequency domain uses ``exp(+i omega t)``. Receptance = displacement / force, both
+  positive downwards on the rail. The contact force ``F = H r`` with
+  ``H = -1 / (alpha_W + alpha_C + alpha_R)``; the phase lag is ``phi_d = -arg(H)``, the lag
+  of the force peak behind the roughness trough in the wheel's time (0..180 deg for a
+  passive track).
+"""
+
+__version__ = "0.1.0"

@@ -1,0 +1,364 @@
+"""Case files: one TOML description of a track, a vehicle and an analysis.
+
+A case file has the tables ``[case] [rail] [supports] [vehicle] [hertz] [contact]
+[operation] [analysis] [timedomain] [evolution]`` and optional ``[[traffic]]`` entries.
+All values are SI except the keys whose names carry another unit (``speed_kmh``,
+``roughness_amplitude_um``); those are converted here, once, and the dataclasses hold SI.
+
+Use :func:`load_case` (file) or :func:`case_from_text` (string). Both accept overrides
+``["supports.pad_stiffness=300e6", ...]`` (the ``--set`` option of every command), which
+are applied to the raw table before validation and recorded in :attr:`Case.overrides`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import InputError
+from .schema import apply_override, field, load_section, parse_override, section_to_dict
+
+KMH = 1.0 / 3.6  #: km/h -> m/s
+MICRO = 1e-6     #: um -> m
+
+
+@dataclass(frozen=True)
+class Rail:
+    """Rail as a Timoshenko beam (one rail)."""
+
+    youngs_modulus: float = field(unit="Pa", check="positive")
+    shear_modulus: float = field(unit="Pa", check="positive")
+    density: float = field(unit="kg/m^3", check="positive")
+    area: float = field(unit="m^2", check="positive")
+    second_moment: float = field(unit="m^4", check="positive", doc="bending, about the horizontal axis")
+    shear_coefficient: float = field(unit="1", check="positive")
+    loss_factor: float = field(0.0, unit="1", check="nonnegative")
+    reference_frequency: float = field(
+        1000.0, unit="Hz", check="positive",
+        doc="viscous damping law only: frequency at which the rail's Kelvin-Voigt damping "
+            "equals the loss factor")
+
+    @property
+    def mass_per_length(self) -> float:
+        """rho A (kg/m)."""
+        return self.density * self.area
+
+
+@dataclass(frozen=True)
+class Supports:
+    """Discrete supports: railpad, half-sleeper mass, ballast (per rail seat).
+
+    ``damping_law = "hysteretic"``: complex stiffness ``k (1 + i eta)`` at every frequency
+    (the memo's model; frequency domain only). ``"viscous"``: ``k + i omega c`` with
+    ``c = eta k / (2 pi f_ref)``, exact in the time domain; the rail then has Kelvin-Voigt
+    damping equal to its loss factor at ``rail.reference_frequency``.
+    """
+
+    spacing: float = field(unit="m", check="positive")
+    pad_stiffness: float = field(unit="N/m", check="positive")
+    pad_loss_factor: float = field(unit="1", check="nonnegative")
+    sleeper_mass: float = field(unit="kg", check="positive", doc="half sleeper (one rail seat)")
+    ballast_stiffness: float = field(unit="N/m", check="positive")
+    ballast_loss_factor: float = field(unit="1", check="nonnegative")
+    damping_law: str = field("hysteretic", choices=("hysteretic", "viscous"))
+    pad_reference_frequency: float = field(1000.0, unit="Hz", check="positive")
+    ballast_reference_frequency: float = field(100.0, unit="Hz", check="positive")
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """Wheels on one rail. Scalars for mass/load apply to every wheel."""
+
+    wheel_positions: tuple[float, ...] = field(unit="m", doc="along the rail, wheel 1 first, increasing")
+    wheel_mass: tuple[float, ...] = field(unit="kg", check="positive", doc="unsprung mass per wheel")
+    static_load: tuple[float, ...] = field(unit="N", check="positive", doc="per wheel")
+    wheel_radius: float = field(unit="m", check="positive")
+
+    @property
+    def n_wheels(self) -> int:
+        return len(self.wheel_positions)
+
+
+@dataclass(frozen=True)
+class Hertz:
+    """Nonlinear Hertz contact spring ``F = coefficient * delta**1.5``."""
+
+    coefficient: float = field(unit="N/m^1.5", check="positive")
+
+    def stiffness(self, load: float) -> float:
+        """Linearised contact stiffness dF/ddelta at *load* (N/m): ``1.5 C^(2/3) F^(1/3)``."""
+        return 1.5 * self.coefficient ** (2.0 / 3.0) * load ** (1.0 / 3.0)
+
+    def compression(self, load: float) -> float:
+        """Static compression (m) at *load*."""
+        return (load / self.coefficient) ** (2.0 / 3.0)
+
+
+@dataclass(frozen=True)
+class Contact:
+    """2D (plane strain) rolling contact and wear (memo section 3).
+
+    ``slip_boundary``: ``memo`` (eq. 17 as printed, slip width a - a'), ``carter`` (stick zone
+    2a' at the leading edge), ``foundation`` (elastic-foundation stick/slip boundary).
+    ``transient_slip``: ``memo`` (eq. 10 as printed, ``+du/dl``) or ``kinematic`` (``-du/dl``).
+    ``on_edge_regime``: ``count`` (treat and count full sliding, contact loss, non-Hertzian
+    curvature) or ``fail`` (stop with an error).
+    """
+
+    half_width: float = field(unit="m", check="positive", doc="b, half the contact width")
+    youngs_modulus: float = field(unit="Pa", check="positive")
+    poisson_ratio: float = field(unit="1", check="fraction")
+    friction: float = field(unit="1", check="positive")
+    traction: float = field(unit="N", check="nonnegative", doc="Q per wheel")
+    wear_coefficient: float = field(unit="kg/(N m)", check="nonnegative", doc="K")
+    rail_density: float = field(unit="kg/m^3", check="positive", doc="rho in eq. 20")
+    slip_boundary: str = field("memo", choices=("memo", "carter", "foundation"))
+    transient_slip: str = field("memo", choices=("memo", "kinematic"))
+    on_edge_regime: str = field("count", choices=("count", "fail"))
+
+    @property
+    def plane_strain_modulus(self) -> float:
+        """E' = E / (1 - nu^2) (Pa), eq. 8."""
+        return self.youngs_modulus / (1.0 - self.poisson_ratio ** 2)
+
+    @property
+    def variant(self) -> str:
+        """The modelling variant, ``"<slip_boundary>/<transient_slip>"``."""
+        return f"{self.slip_boundary}/{self.transient_slip}"
+
+
+@dataclass(frozen=True)
+class Operation:
+    """Running conditions. The file gives ``speed_kmh``; :attr:`speed` is m/s."""
+
+    speed: float = field(unit="m/s", check="positive", toml="speed_kmh", scale=KMH)
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """Frequency-domain analysis settings (receptances, forces, linear growth)."""
+
+    frequency_min: float = field(100.0, unit="Hz", check="positive")
+    frequency_max: float = field(2000.0, unit="Hz", check="positive")
+    frequency_step: float = field(1.0, unit="Hz", check="positive")
+    roughness_amplitude: float = field(10e-6, unit="m", check="positive",
+                                       toml="roughness_amplitude_um", scale=MICRO,
+                                       doc="Delta of the linear growth model")
+    wheel1_positions: tuple[float, ...] | None = field(
+        None, unit="m",
+        doc="wheel-1 positions measured from a sleeper; default: sleeper, 1/4 span left, "
+            "mid-span, 1/4 span right")
+
+
+@dataclass(frozen=True)
+class TimeDomain:
+    """Time-domain track model settings (see :mod:`evolve.timedomain`)."""
+
+    model_length: float = field(60.0, unit="m", check="positive")
+    cutoff_frequency: float = field(7500.0, unit="Hz", check="positive",
+                                    doc="highest rail mode kept")
+    time_step: float = field(2.0e-5, unit="s", check="positive")
+    end_treatment: str = field("damped", choices=("damped", "none"))
+    contact_filter: str = field("patch", choices=("patch", "none"))
+
+
+@dataclass(frozen=True)
+class Evolution:
+    """Multi-pass evolution settings (see :mod:`evolve.evolution`)."""
+
+    section_length: float = field(3.0, unit="m", check="positive")
+    cell_size: float = field(0.25e-3, unit="m", check="positive")
+    passes: int = field(100, check="positive")
+    snapshot_interval: int = field(10, check="positive")
+    checkpoint_interval: int = field(10, check="positive")
+    wear_scale: float = field(1.0, unit="1", check="positive",
+                              doc="real wheel passages per simulated passage")
+    seed: int = field(0, check="nonnegative")
+
+
+@dataclass(frozen=True)
+class TrafficEntry:
+    """One entry of the traffic mix (``[[traffic]]``)."""
+
+    share: float = field(1.0, unit="1", check="positive")
+    speed: float | None = field(None, unit="m/s", check="positive", toml="speed_kmh", scale=KMH)
+    traction: float | None = field(None, unit="N", check="nonnegative")
+
+
+SECTIONS: dict[str, type] = {
+    "rail": Rail, "supports": Supports, "vehicle": Vehicle, "hertz": Hertz,
+    "contact": Contact, "operation": Operation, "analysis": Analysis,
+    "timedomain": TimeDomain, "evolution": Evolution,
+}
+_OPTIONAL = {"analysis", "timedomain", "evolution"}
+
+
+@dataclass(frozen=True)
+class Case:
+    """A validated case. Sections are frozen dataclasses holding SI values."""
+
+    name: str
+    description: str
+    rail: Rail
+    supports: Supports
+    vehicle: Vehicle
+    hertz: Hertz
+    contact: Contact
+    operation: Operation
+    analysis: Analysis
+    timedomain: TimeDomain
+    evolution: Evolution
+    traffic: tuple[TrafficEntry, ...] = ()
+    source: str = ""            #: file the case was read from ("" for a string)
+    source_text: str = ""       #: the TOML text as read (before overrides)
+    overrides: tuple[str, ...] = ()
+
+    # -- derived quantities -------------------------------------------------------------
+    @property
+    def wheel1_positions(self) -> tuple[float, ...]:
+        """Wheel-1 positions from a sleeper (m) for the frequency-domain analyses."""
+        if self.analysis.wheel1_positions is not None:
+            return self.analysis.wheel1_positions
+        s = self.supports.spacing
+        return (0.0, -s / 4, s / 2, s / 4)
+
+    def to_dict(self) -> dict:
+        """All resolved SI values, JSON-serialisable (field names as keys)."""
+        d = {"name": self.name, "description": self.description}
+        for key in SECTIONS:
+            d[key] = section_to_dict(getattr(self, key))
+        d["traffic"] = [section_to_dict(t) for t in self.traffic]
+        return d
+
+    def to_json(self) -> str:
+        """Canonical JSON of :meth:`to_dict` (sorted keys)."""
+        return json.dumps(self.to_dict(), sort_keys=True)
+
+    def fingerprint(self) -> str:
+        """sha256 of the canonical JSON: equal for physically identical cases."""
+        return hashlib.sha256(self.to_json().encode()).hexdigest()
+
+    def with_overrides(self, overrides: list[str] | tuple[str, ...]) -> "Case":
+        """A new case: this case's source text with more overrides applied."""
+        return case_from_text(self.source_text, source=self.source,
+                              overrides=list(self.overrides) + list(overrides))
+
+
+def wheel1_position_labels(case: Case) -> tuple[str, ...]:
+    """Human labels of :attr:`Case.wheel1_positions`."""
+    s = case.supports.spacing
+    named = {0.0: "sleeper", -s / 4: "quarter-left", s / 2: "mid-span", s / 4: "quarter-right"}
+    out = []
+    for x in case.wheel1_positions:
+        label = next((v for k, v in named.items() if abs(k - x) < 1e-9), None)
+        out.append(label or f"x={x:g} m")
+    return tuple(out)
+
+
+def case_from_text(text: str, *, source: str = "<string>",
+                   overrides: list[str] | tuple[str, ...] = ()) -> Case:
+    """Parse and validate a case from TOML *text*; *overrides* as for ``--set``."""
+    where = source or "<string>"
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{where}: not valid TOML ({exc})") from None
+    for ov in overrides:
+        path, value = parse_override(ov)
+        if path[0] not in SECTIONS and path[0] not in ("case",):
+            raise InputError(f"--set {ov}: unknown section {path[0]!r} "
+                             f"(known: case, {', '.join(SECTIONS)})")
+        apply_override(data, path, value)
+    known = set(SECTIONS) | {"case", "traffic"}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise InputError(f"{where}: {unknown[0]}: unknown section (known: {', '.join(sorted(known))})")
+    head = data.get("case", {})
+    if not isinstance(head, dict):
+        raise InputError(f"{where}: case: expected a table")
+    extra = sorted(set(head) - {"name", "description"})
+    if extra:
+        raise InputError(f"{where}: case.{extra[0]}: unknown key (known: description, name)")
+    name = head.get("name", Path(source).stem if source else "case")
+    if not isinstance(name, str) or not name:
+        raise InputError(f"{where}: case.name: expected a non-empty string")
+    description = head.get("description", "")
+    sections = {}
+    for key, cls in SECTIONS.items():
+        if key not in data and key not in _OPTIONAL:
+            raise InputError(f"{where}: {key}: missing section")
+        sections[key] = load_section(cls, data.get(key), where, name=key)
+    traffic_raw = data.get("traffic", [])
+    if not isinstance(traffic_raw, list):
+        raise InputError(f"{where}: traffic: expected an array of tables ([[traffic]])")
+    traffic = tuple(load_section(TrafficEntry, t, where, name=f"traffic[{i}]")
+                    for i, t in enumerate(traffic_raw))
+    sections["vehicle"] = _broadcast_vehicle(sections["vehicle"], where)
+    case = Case(name=name, description=str(description), traffic=traffic,
+                source=source, source_text=text, overrides=tuple(overrides), **sections)
+    _check_consistency(case, where)
+    return case
+
+
+def load_case(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Case:
+    """Read and validate the case file *path*."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except FileNotFoundError:
+        raise InputError(f"{p}: case file not found") from None
+    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
+        raise InputError(f"{p}: cannot read case file ({exc.__class__.__name__})") from None
+    return case_from_text(text, source=str(p), overrides=overrides)
+
+
+def _broadcast_vehicle(v: Vehicle, where: str) -> Vehicle:
+    n = len(v.wheel_positions)
+    out = {}
+    for key in ("wheel_mass", "static_load"):
+        vals = getattr(v, key)
+        if len(vals) == 1:
+            vals = vals * n
+        elif len(vals) != n:
+            raise InputError(f"{where}: vehicle.{key}: expected 1 or {n} values "
+                             f"(one per wheel), got {len(vals)}")
+        out[key] = vals
+    return dataclasses.replace(v, **out)
+
+
+def _check_consistency(case: Case, where: str) -> None:
+    pos = case.vehicle.wheel_positions
+    for i in range(1, len(pos)):
+        if not pos[i] > pos[i - 1]:
+            raise InputError(f"{where}: vehicle.wheel_positions: must be strictly increasing "
+                             f"(wheel {i + 1} at {pos[i]} m is not beyond wheel {i} at {pos[i - 1]} m)")
+    c = case.contact
+    for i, load in enumerate(case.vehicle.static_load):
+        if not c.traction < c.friction * load:
+            raise InputError(f"{where}: contact.traction: must be < friction * static load "
+                             f"({c.traction} N >= {c.friction} * {load} N at wheel {i + 1}): "
+                             "the wheel would slide")
+    for i, t in enumerate(case.traffic):
+        if t.traction is not None:
+            for load in case.vehicle.static_load:
+                if not t.traction < c.friction * load:
+                    raise InputError(f"{where}: traffic[{i}].traction: must be < friction * "
+                                     f"static load ({t.traction} N >= {c.friction * load} N)")
+    a = case.analysis
+    if not a.frequency_max > a.frequency_min:
+        raise InputError(f"{where}: analysis.frequency_max: must exceed analysis.frequency_min "
+                         f"({a.frequency_max} <= {a.frequency_min})")
+    if a.frequency_step > a.frequency_max - a.frequency_min:
+        raise InputError(f"{where}: analysis.frequency_step: larger than the frequency range")
+    e = case.evolution
+    if e.cell_size > e.section_length / 10:
+        raise InputError(f"{where}: evolution.cell_size: must be <= section_length / 10 "
+                         f"({e.cell_size} m vs {e.section_length} m)")
+    span = pos[-1] - pos[0]
+    if case.timedomain.model_length <= span:
+        raise InputError(f"{where}: timedomain.model_length: must exceed the wheelbase "
+                         f"({case.timedomain.model_length} m <= {span} m)")

@@ -1,0 +1,70 @@
+"""Command line: ``evolve <command> ...``.
+
+Each command lives in :mod:`evolve.commands.<name>` and provides ``HELP``,
+``add_arguments(parser)`` and ``run(args) -> int``. Errors a user can cause raise
+:class:`~evolve.errors.InputError`; they are printed here as one line and exit with
+status 2. Ctrl-C exits with 130.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from . import __version__
+from .errors import InputError
+
+#: Command names in the order ``evolve --help`` lists them.
+COMMANDS = (
+    "receptance", "forces", "sinusoid", "linear", "passage",
+    "run", "resume", "info", "plot", "compare", "sweep",
+)
+
+
+def _load_commands():
+    mods = {}
+    for name in COMMANDS:
+        modname = f"evolve.commands.{name}"
+        try:
+            mods[name] = importlib.import_module(modname)
+        except ModuleNotFoundError as exc:  # command not built into this version
+            if exc.name != modname:
+                raise
+    return mods
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit status 2 (argparse's convention too)
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="evolve", description="Short-pitch rail corrugation engine.")
+    parser.add_argument("--version", action="version", version=f"evolve {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name, mod in _load_commands().items():
+        p = sub.add_parser(name, help=mod.HELP, description=mod.HELP)
+        mod.add_arguments(p)
+        p.set_defaults(_run=mod.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "_run", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args._run(args) or 0)
+    except InputError as exc:
+        print(f"evolve: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("evolve: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

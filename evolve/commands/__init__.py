@@ -1,0 +1,1 @@
+"""One module per ``evolve`` sub-command (argument parsing and output only)."""

@@ -1,0 +1,78 @@
+"""Helpers shared by the sub-commands: case loading with ``--set``, output files."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import tempfile
+from pathlib import Path
+
+from ..case import Case, load_case
+from ..errors import InputError
+
+
+def add_case_arguments(parser: argparse.ArgumentParser) -> None:
+    """``CASE`` positional and repeatable ``--set key.path=value``."""
+    parser.add_argument("case", metavar="CASE", help="case file (TOML)")
+    add_set_argument(parser)
+
+
+def add_set_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        metavar="KEY.PATH=VALUE",
+                        help="override a case value (repeatable), e.g. supports.pad_stiffness=300e6")
+
+
+def case_from_args(args) -> Case:
+    return load_case(args.case, overrides=args.overrides)
+
+
+def check_output_path(path: str | os.PathLike, option: str) -> Path:
+    """Fail early (InputError) when *path*'s folder does not exist."""
+    p = Path(path)
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"{option} {p}: folder {parent} does not exist")
+    return p
+
+
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    """Write *data* to *path* through a temporary file and ``os.replace``."""
+    p = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=p.parent if str(p.parent) else ".", prefix=f".{p.name}.")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, p)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_csv(path, header: list[str], rows, comments: list[str] = ()) -> None:
+    """Write a CSV file atomically; *comments* become leading ``# `` lines."""
+    import io
+
+    buf = io.StringIO()
+    for c in comments:
+        buf.write(f"# {c}\n")
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for r in rows:
+        w.writerow([f"{v:.10g}" if isinstance(v, float) else v for v in r])
+    atomic_write_bytes(path, buf.getvalue().encode())
+
+
+def case_comments(case: Case) -> list[str]:
+    """Provenance lines for text outputs: case, source and overrides."""
+    from .. import __version__
+
+    out = [f"evolve {__version__}; case {case.name} ({case.source}); "
+           f"variant {case.contact.variant}; damping law {case.supports.damping_law}"]
+    if case.overrides:
+        out.append("overrides: " + " ".join(case.overrides))
+    return out

@@ -1,0 +1,1 @@
+"""File input and output (HDF5 results, checkpoints, CSV)."""

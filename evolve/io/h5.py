@@ -1,0 +1,101 @@
+"""Self-describing HDF5 output: units attributes, dimension scales, provenance.
+
+Conventions for every file the package writes:
+
+* root attributes ``evolve_version``, ``kind`` (e.g. ``"linear"``, ``"passage"``,
+  ``"evolution"``), ``case_name``, ``case_toml`` (the case file text as read),
+  ``case_overrides`` (the ``--set`` list), ``case_json`` (all resolved SI values),
+  ``case_fingerprint`` (sha256 of ``case_json``), ``variant`` (``slip_boundary/transient_slip``);
+* every dataset has a ``units`` attribute (SI, ``"1"`` when dimensionless) and a
+  ``description``; axes are HDF5 dimension scales.
+
+Files are written to a temporary name in the same folder and moved into place with
+``os.replace``, so an interrupted write never leaves a half-written file under the name.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..errors import InputError
+
+
+def write_case_attrs(f, case, kind: str) -> None:
+    """Write the provenance attributes of *case* to the root of h5py file *f*."""
+    f.attrs["evolve_version"] = __version__
+    f.attrs["kind"] = kind
+    f.attrs["case_name"] = case.name
+    f.attrs["case_source"] = case.source
+    f.attrs["case_toml"] = case.source_text
+    f.attrs["case_overrides"] = json.dumps(list(case.overrides))
+    f.attrs["case_json"] = case.to_json()
+    f.attrs["case_fingerprint"] = case.fingerprint()
+    f.attrs["variant"] = case.contact.variant
+    f.attrs["damping_law"] = case.supports.damping_law
+
+
+def dataset(group, name: str, data, units: str, description: str = "", dims=(), **kw):
+    """Create dataset *name* with ``units`` / ``description`` and attach dimension scales.
+
+    *dims* lists, per axis, an existing dataset to use as that axis's scale (or None).
+    """
+    ds = group.create_dataset(name, data=np.asarray(data), **kw)
+    ds.attrs["units"] = units
+    if description:
+        ds.attrs["description"] = description
+    for axis, scale in enumerate(dims):
+        if scale is not None:
+            ds.dims[axis].attach_scale(scale)
+    return ds
+
+
+def scale(group, name: str, data, units: str, description: str = ""):
+    """Create a 1-D dataset and make it a dimension scale."""
+    ds = dataset(group, name, data, units, description)
+    ds.make_scale(name)
+    return ds
+
+
+@contextlib.contextmanager
+def atomic_h5(path: str | os.PathLike):
+    """Open a new HDF5 file for writing that appears at *path* only when complete."""
+    import h5py
+
+    p = Path(path)
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"{p}: folder {parent} does not exist")
+    fd, tmp = tempfile.mkstemp(dir=parent, prefix=f".{p.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as f:
+            yield f
+        os.replace(tmp, p)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def open_result(path: str | os.PathLike, kind: str | None = None, mode: str = "r"):
+    """Open an HDF5 result file; a missing, corrupt or wrong-kind file is an InputError."""
+    import h5py
+
+    p = Path(path)
+    if not p.exists():
+        raise InputError(f"{p}: file not found")
+    try:
+        f = h5py.File(p, mode)
+    except OSError as exc:
+        raise InputError(f"{p}: not a readable HDF5 file ({str(exc).splitlines()[0]})") from None
+    if kind is not None and f.attrs.get("kind") != kind:
+        got = f.attrs.get("kind", "none")
+        f.close()
+        raise InputError(f"{p}: not an evolve {kind} file (kind: {got})")
+    return f
