@@ -1,0 +1,1 @@
+"""Track models: support dynamic stiffness, rail material law, frequency-domain receptances."""
