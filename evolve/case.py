@@ -177,7 +177,30 @@ class Evolution:
     checkpoint_interval: int = field(10, check="positive")
     wear_scale: float = field(1.0, unit="1", check="positive",
                               doc="real wheel passages per simulated passage")
-    seed: int = field(0, check="nonnegative")
+    seed: int = field(0, check="nonnegative",
+                      doc="seeds the traffic order and the initial random profile")
+    dynamics: str = field("quasistatic", choices=("quasistatic", "timedomain"),
+                          doc="passage engine: constant static load per wheel (geometry-only "
+                              "wear) or the time-domain vehicle-track passage")
+    initial: str = field("flat", choices=("flat", "spectrum", "sines", "csv"),
+                         doc="initial rail profile")
+    initial_band_wavelengths: tuple[float, ...] | None = field(
+        None, unit="m", check="positive",
+        doc="initial = spectrum: wavelengths of the given band levels")
+    initial_band_levels_db: tuple[float, ...] | None = field(
+        None, unit="dB re 1 um",
+        doc="initial = spectrum: 1/3-octave levels, interpolated in log wavelength")
+    initial_sine_wavelengths: tuple[float, ...] | None = field(
+        None, unit="m", check="positive", doc="initial = sines")
+    initial_sine_amplitudes: tuple[float, ...] | None = field(
+        None, unit="m", check="nonnegative", toml="initial_sine_amplitudes_um", scale=MICRO,
+        doc="initial = sines")
+    initial_sine_phases: tuple[float, ...] | None = field(
+        None, unit="rad", doc="initial = sines: phase of each sine (default 0)")
+    initial_csv: str = field("", doc="initial = csv: file (position m, height m), relative "
+                                     "to the case file")
+    path_step: float | None = field(None, unit="m", check="positive",
+                                    doc="quasistatic wheel path step (default: cell_size)")
 
 
 @dataclass(frozen=True)
