@@ -3,7 +3,8 @@
 Each command lives in :mod:`evolve.commands.<name>` and provides ``HELP``,
 ``add_arguments(parser)`` and ``run(args) -> int``. Errors a user can cause raise
 :class:`~evolve.errors.InputError`; they are printed here as one line and exit with
-status 2. Ctrl-C exits with 130.
+status 2. A run with ``contact.on_edge_regime = "fail"`` that meets an edge regime exits
+with 3. Ctrl-C exits with 130.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import importlib
 import sys
 
 from . import __version__
-from .errors import InputError
+from .errors import EdgeRegimeError, InputError
 
 #: Command names in the order ``evolve --help`` lists them.
 COMMANDS = (
@@ -61,6 +62,9 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"evolve: error: {exc}", file=sys.stderr)
         return 2
+    except EdgeRegimeError as exc:  # a run told to stop on an edge regime did so
+        print(f"evolve: stopped: {exc}", file=sys.stderr)
+        return 3
     except KeyboardInterrupt:
         print("evolve: interrupted", file=sys.stderr)
         return 130
