@@ -1,0 +1,172 @@
+"""Linear wheel/rail interaction in the frequency domain: active contact forces.
+
+Receptances (displacement / force, down positive, ``exp(+i omega t)``):
+
+* wheel: ``alpha_W = -1 / (m_w omega^2)`` (rigid unsprung mass);
+* contact: ``alpha_C = 1 / k_H`` with ``k_H = case.hertz.stiffness(static_load)`` (Hertz spring
+  linearised at the static load);
+* rail: ``A_R[j, k]`` between the wheel positions, from :class:`evolve.track.periodic.PeriodicTrack`.
+
+The *active* force at wheel ``i`` is the force there when roughness ``r`` is at wheel ``i`` only
+and the other wheels ride on the rail as passive mass + contact-spring receptances
+(Wu & Thompson (2002), ISVR TM 887, section 2.2, memo eq. 1)::
+
+    F = -(A_R + diag(alpha_W + alpha_C))^-1 r e_i,   H_i = F_i / r = -[(A_R + D)^-1]_ii
+
+The single-wheel result is ``H = -1 / (alpha_R(x, x) + alpha_W + alpha_C)``. The phase lag of
+the force peak behind the roughness trough is ``phi_d = -arg(H)`` wrapped to ``[0, 360)`` deg;
+a passive track gives ``0 <= phi_d <= 180``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .case import Case, wheel1_position_labels
+from .errors import InputError
+from .track.periodic import PeriodicTrack
+
+TWO_PI = 2.0 * np.pi
+
+
+def wheel_receptance(wheel_mass, omega) -> np.ndarray:
+    """Receptance (m/N) of a rigid wheel mass *wheel_mass* (kg): ``-1/(m omega^2)``."""
+    omega = np.asarray(omega, dtype=float)
+    return -1.0 / (np.asarray(wheel_mass, dtype=float) * omega ** 2) + 0j
+
+
+def contact_receptance(case: Case) -> np.ndarray:
+    """Receptance (m/N) of the linearised Hertz spring of each wheel, ``1/k_H``, shape ``(n_wheels,)``."""
+    return np.array([1.0 / case.hertz.stiffness(load) for load in case.vehicle.static_load])
+
+
+def phase_lag_deg(transfer) -> np.ndarray:
+    """``phi_d = -arg(H)`` in degrees, wrapped to ``[0, 360)``."""
+    return np.mod(-np.degrees(np.angle(transfer)), 360.0)
+
+
+def wheel_positions(case: Case, wheel1_position: float) -> np.ndarray:
+    """Positions (m from a sleeper) of all wheels when wheel 1 is at *wheel1_position*."""
+    p = np.asarray(case.vehicle.wheel_positions, dtype=float)
+    return wheel1_position + p - p[0]
+
+
+@dataclass(frozen=True)
+class ForceSpectrum:
+    """Active contact force per unit roughness at each wheel.
+
+    Attributes
+    ----------
+    frequency : ndarray, shape (n_f,)
+        Hz.
+    wheel1_positions : ndarray, shape (n_p,)
+        Wheel-1 positions (m from a sleeper).
+    labels : tuple of str
+        A name per wheel-1 position.
+    transfer : ndarray, shape (n_p, n_w, n_f), complex
+        ``H = F / r`` (N per m of roughness) at each wheel, multi-wheel model.
+    single_wheel : ndarray, shape (n_p, n_f), complex
+        ``H`` of wheel 1 alone on the rail at each wheel-1 position.
+    """
+
+    frequency: np.ndarray
+    wheel1_positions: np.ndarray
+    labels: tuple[str, ...]
+    transfer: np.ndarray
+    single_wheel: np.ndarray
+
+    @property
+    def n_wheels(self) -> int:
+        return self.transfer.shape[1]
+
+    def amplitude(self) -> np.ndarray:
+        """``|H|`` (N/m), shape ``(n_p, n_w, n_f)``; ``F_d = |H| Delta``."""
+        return np.abs(self.transfer)
+
+    def phase_lag_deg(self) -> np.ndarray:
+        """``phi_d`` (deg, ``[0, 360)``), shape ``(n_p, n_w, n_f)``."""
+        return phase_lag_deg(self.transfer)
+
+    def single_wheel_amplitude(self) -> np.ndarray:
+        """``|H|`` (N/m) of the single wheel, shape ``(n_p, n_f)``."""
+        return np.abs(self.single_wheel)
+
+    def single_wheel_phase_lag_deg(self) -> np.ndarray:
+        """``phi_d`` (deg) of the single wheel, shape ``(n_p, n_f)``."""
+        return phase_lag_deg(self.single_wheel)
+
+
+def frequency_grid(fmin: float, fmax: float, df: float) -> np.ndarray:
+    """``fmin, fmin + df, ... <= fmax`` (Hz); InputError for a bad range."""
+    if not (np.isfinite(fmin) and fmin > 0):
+        raise InputError(f"--fmin {fmin}: must be > 0")
+    if not fmax > fmin:
+        raise InputError(f"--fmax {fmax}: must exceed --fmin {fmin}")
+    if not df > 0:
+        raise InputError(f"--df {df}: must be > 0")
+    if df > fmax - fmin:
+        raise InputError(f"--df {df}: larger than the frequency range {fmin}-{fmax} Hz")
+    n = int(np.floor((fmax - fmin) / df + 1e-9)) + 1
+    return fmin + df * np.arange(n)
+
+
+def active_forces(case: Case, frequency_hz=None, wheel1_positions=None,
+                  track: PeriodicTrack | None = None) -> ForceSpectrum:
+    """Active contact forces per unit roughness for every wheel and wheel-1 position.
+
+    Parameters
+    ----------
+    case : Case
+    frequency_hz : array_like, optional
+        Hz (> 0); default the grid of ``case.analysis``.
+    wheel1_positions : array_like, optional
+        m from a sleeper; default ``case.wheel1_positions``.
+    track : PeriodicTrack, optional
+        Default ``PeriodicTrack(case.rail, case.supports)``.
+    """
+    a = case.analysis
+    if frequency_hz is None:
+        frequency_hz = frequency_grid(a.frequency_min, a.frequency_max, a.frequency_step)
+    freq = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
+    if not np.all(freq > 0):
+        raise InputError("frequency: must be > 0 Hz (the wheel mass has no static receptance)")
+    if wheel1_positions is None:
+        wheel1_positions = case.wheel1_positions
+        labels = wheel1_position_labels(case)
+    else:
+        labels = tuple(f"x={x:g} m" for x in wheel1_positions)
+    pos1 = np.atleast_1d(np.asarray(wheel1_positions, dtype=float))
+    track = track or PeriodicTrack(case.rail, case.supports)
+    omega = TWO_PI * freq
+
+    sets = np.stack([wheel_positions(case, p) for p in pos1])          # (n_p, n_w)
+    rail = track.receptance_matrices(omega, sets)                      # (n_p, n_f, n_w, n_w)
+    wc = (wheel_receptance(np.asarray(case.vehicle.wheel_mass), omega[:, None])
+          + contact_receptance(case)[None, :])                          # (n_f, n_w)
+    total = rail + wc[None, :, :, None] * np.eye(sets.shape[1])
+    inv = np.linalg.inv(total)
+    transfer = -np.diagonal(inv, axis1=-2, axis2=-1)                    # (n_p, n_f, n_w)
+    single = -1.0 / (rail[:, :, 0, 0] + wc[None, :, 0])                 # (n_p, n_f)
+    return ForceSpectrum(frequency=freq, wheel1_positions=pos1, labels=tuple(labels),
+                         transfer=np.ascontiguousarray(transfer.transpose(0, 2, 1)),
+                         single_wheel=single)
+
+
+def spectral_peaks(frequency, values, fmin=None, fmax=None, prominence_db: float = 0.5,
+                   dips: bool = False) -> np.ndarray:
+    """Frequencies (Hz) of the local maxima (or minima, *dips*) of ``|values|``.
+
+    A peak counts when its prominence in ``20 log10 |values|`` is at least *prominence_db*;
+    only peaks within ``[fmin, fmax]`` are returned.
+    """
+    from scipy.signal import find_peaks
+
+    f = np.asarray(frequency, dtype=float)
+    db = 20 * np.log10(np.maximum(np.abs(values), 1e-300))
+    idx, _ = find_peaks(-db if dips else db, prominence=prominence_db)
+    sel = f[idx]
+    lo = -np.inf if fmin is None else fmin
+    hi = np.inf if fmax is None else fmax
+    return sel[(sel >= lo) & (sel <= hi)]
