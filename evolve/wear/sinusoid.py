@@ -1,0 +1,307 @@
+"""One wheel passage over a sinusoidal rail and the growth rate G (memo section 4.1, eq. 22).
+
+The rail is ``r = Delta sin(k X)`` (m, positive downwards), ``k = 2 pi/lambda``, and the
+normal force ``F = F_s + F_d sin(k X_w - phi_d)`` (N), ``phi_d`` the lag of the force peak
+behind the roughness trough in the wheel's time (method notes, section 1).
+
+Steady state on a periodic domain
+---------------------------------
+Away from the start and end of a long sinusoidal section, the wear of one passage is
+periodic with period lambda: it depends on ``X_w`` only through the phase ``k X_w``. So the
+passage is computed on a periodic domain of one wavelength with the wheel passing it once,
+each wheel step depositing into the wrapped cells
+(:func:`evolve.wear.kernel.deposit_passage` with ``periodic=True``). This is the interior
+of an infinitely long pass: no start/end transients to cut away, and the Fourier
+component at lambda is taken over the whole domain, an integer number of wavelengths.
+
+Growth rate (eq. 22)
+--------------------
+The wear ``dr`` is known as cell means; its complex lambda-component
+``D = (2/L) int dr exp(-i k X) dX`` is evaluated from them as the discrete Fourier sum
+divided by ``sinc(k dx/2)`` (the cell-mean filter), exact for the harmonic itself. With
+``r = Re(-i Delta exp(i k X))``, ``R_n = |-i Delta + D|`` and
+``G = (R_n - Delta)/Delta = (|D|^2 - 2 Delta Im D) / (Delta (R_n + Delta))``,
+written so that the small difference is not lost to round-off. ``G > 0``: the corrugation
+grows (wear deepens the troughs, ``X = lambda/4``).
+
+Because the path integral is periodic and smooth in ``X_w`` and the deposition is exact per
+cell, G converges fast in the number of steps and cells; the defaults
+(``STEPS_PER_WAVELENGTH``, ``CELLS_PER_WAVELENGTH``) are checked in the tests against a
+reference four times finer in both.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from ..errors import InputError
+from . import EdgeCounts, check_edge_regimes, kernel, variant_codes
+
+#: Default wheel steps per wavelength (see the module notes and the convergence tests).
+STEPS_PER_WAVELENGTH = 96
+#: Default rail cells per wavelength.
+CELLS_PER_WAVELENGTH = 128
+#: The default path step is also at most this (m), whatever the wavelength.
+MAX_STEP = 0.3e-3
+
+
+@njit(cache=True)
+def _sinusoid_wear(wavelength, amplitude, static_force, force_amplitude, phase, n_steps,
+                   n_cells, traction, friction, e_prime, half_width, wheel_radius,
+                   wear_factor, slip_code, transient_code, wear, counts):
+    """Wear (m per cell) of one passage over one period of ``r = Delta sin(kX)``."""
+    k = 2.0 * math.pi / wavelength
+    dx = wavelength / n_cells
+    dl = wavelength / n_steps
+    r = np.empty(n_cells)
+    for j in range(n_cells):
+        r[j] = amplitude * math.sin(k * (j + 0.5) * dx)
+    xw = np.empty(n_steps)
+    force = np.empty(n_steps)
+    for q in range(n_steps):
+        xw[q] = (q + 0.5) * dl
+        force[q] = static_force + force_amplitude * math.sin(k * xw[q] - phase)
+    kernel.deposit_passage(r, 0.0, dx, True, xw, force, dl, traction, friction, e_prime,
+                           half_width, wheel_radius, wear_factor, slip_code, transient_code,
+                           wear, counts)
+
+
+@njit(cache=True)
+def _harmonic(wear, wavelength, period):
+    """Complex component of the cell means ``wear`` at ``2 pi/wavelength`` (m), over one
+    periodic domain of length ``period`` (an integer number of wavelengths)."""
+    n = wear.shape[0]
+    dx = period / n
+    k = 2.0 * math.pi / wavelength
+    re = 0.0
+    im = 0.0
+    for j in range(n):
+        ph = k * (j + 0.5) * dx
+        re += wear[j] * math.cos(ph)
+        im -= wear[j] * math.sin(ph)
+    u = 0.5 * k * dx
+    filt = math.sin(u) / u if u > 0.0 else 1.0
+    return complex(re, im) * (2.0 / n) / filt
+
+
+@njit(cache=True, inline="always")
+def _growth(harmonic, amplitude):
+    """G of eq. 22 from the wear harmonic D and the amplitude Delta (see module notes)."""
+    rn = abs(complex(harmonic.real, harmonic.imag - amplitude))
+    d2 = harmonic.real ** 2 + harmonic.imag ** 2
+    return (d2 - 2.0 * amplitude * harmonic.imag) / (amplitude * (rn + amplitude))
+
+
+@njit(cache=True, parallel=True)
+def _growth_batch(wavelength, amplitude, static_force, force_amplitude, phase, n_steps,
+                  n_cells, traction, friction, e_prime, half_width, wheel_radius,
+                  wear_factor, slip_code, transient_code, growth, mean_wear, harmonic,
+                  counts):
+    for i in prange(wavelength.shape[0]):
+        wear = np.zeros(n_cells[i])
+        _sinusoid_wear(wavelength[i], amplitude[i], static_force[i], force_amplitude[i],
+                       phase[i], n_steps[i], n_cells[i], traction, friction, e_prime,
+                       half_width, wheel_radius, wear_factor, slip_code, transient_code,
+                       wear, counts[i])
+        h = _harmonic(wear, wavelength[i], wavelength[i])
+        harmonic[i] = h
+        growth[i] = _growth(h, amplitude[i])
+        mean_wear[i] = wear.mean()
+
+
+def resolution(wavelength, steps_per_wavelength=None, cells_per_wavelength=None):
+    """Steps and cells per wavelength used for *wavelength* (m) (integer arrays).
+
+    Steps: ``steps_per_wavelength`` (default :data:`STEPS_PER_WAVELENGTH`, and at least
+    ``lambda / MAX_STEP`` so that the step never exceeds 0.3 mm); cells: default
+    :data:`CELLS_PER_WAVELENGTH`.
+    """
+    wl = np.asarray(wavelength, dtype=float)
+    if steps_per_wavelength is None:
+        steps = np.maximum(STEPS_PER_WAVELENGTH, np.ceil(wl / MAX_STEP - 1e-9)).astype(np.int64)
+    else:
+        steps = np.full(wl.shape, int(steps_per_wavelength), dtype=np.int64)
+    cells = np.full(wl.shape, int(cells_per_wavelength or CELLS_PER_WAVELENGTH), dtype=np.int64)
+    if np.any(steps < 4) or np.any(cells < 4):
+        raise InputError("steps/cells per wavelength: must be >= 4")
+    return steps, cells
+
+
+@dataclass(frozen=True)
+class GrowthRates:
+    """Result of :func:`growth_rates` (arrays of the broadcast input shape).
+
+    Attributes
+    ----------
+    growth_rate : ndarray
+        G (1), eq. 22, per passage.
+    mean_wear : ndarray
+        Mean wear depth per passage (m).
+    wear_harmonic : ndarray
+        Complex lambda-component D of the wear (m), ``dr ~ Re(D exp(i k X))``.
+    counts : ndarray
+        int64, shape ``shape + (6,)``: kernel step counters (``kernel.COUNT_*``).
+    variant : str
+    """
+
+    growth_rate: np.ndarray
+    mean_wear: np.ndarray
+    wear_harmonic: np.ndarray
+    counts: np.ndarray
+    variant: str
+
+    @property
+    def total_counts(self) -> EdgeCounts:
+        return EdgeCounts.from_array(self.counts)
+
+
+def _check_inputs(wavelength, amplitude, static_force, force_amplitude, phase):
+    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in
+                                   (wavelength, amplitude, static_force, force_amplitude, phase)))
+    names = ("wavelength", "amplitude", "static_force", "force_amplitude", "phase")
+    for name, arr in zip(names, arrays):
+        if not np.all(np.isfinite(arr)):
+            raise InputError(f"{name}: values must be finite")
+    for name, arr in zip(names[:2], arrays[:2]):
+        if np.any(arr <= 0):
+            raise InputError(f"{name}: must be > 0")
+    if np.any(arrays[3] < 0):
+        raise InputError("force_amplitude: must be >= 0")
+    return arrays
+
+
+def growth_rates(contact, wheel_radius: float, wavelength, amplitude, static_force,
+                 force_amplitude, phase, *, traction: float | None = None,
+                 steps_per_wavelength: int | None = None,
+                 cells_per_wavelength: int | None = None) -> GrowthRates:
+    """Growth rate G for many sinusoid passages at once (numba, parallel over items).
+
+    Parameters
+    ----------
+    contact : evolve.case.Contact
+    wheel_radius : float
+        R_w (m).
+    wavelength, amplitude : array_like
+        lambda (m) and Delta (m), broadcast together with the others.
+    static_force, force_amplitude : array_like
+        F_s and F_d (N).
+    phase : array_like
+        phi_d (rad): lag of the force peak behind the roughness trough.
+    traction : float, optional
+        Q (N); default ``contact.traction``.
+    steps_per_wavelength, cells_per_wavelength : int, optional
+        Resolution (see :func:`resolution`).
+
+    Returns
+    -------
+    GrowthRates
+        With ``contact.on_edge_regime = "fail"`` an edge regime in any item raises
+        :class:`~evolve.errors.EdgeRegimeError`.
+    """
+    arrays = _check_inputs(wavelength, amplitude, static_force, force_amplitude, phase)
+    shape = arrays[0].shape
+    flat = [np.ascontiguousarray(a.ravel()) for a in arrays]
+    n = flat[0].size
+    steps, cells = resolution(flat[0], steps_per_wavelength, cells_per_wavelength)
+    q = contact.traction if traction is None else float(traction)
+    slip_code, transient_code = variant_codes(contact)
+    growth = np.empty(n)
+    mean = np.empty(n)
+    harm = np.empty(n, dtype=complex)
+    counts = np.zeros((n, kernel.N_COUNTS), dtype=np.int64)
+    if n:
+        _growth_batch(*flat, steps, cells, q, contact.friction, contact.plane_strain_modulus,
+                      contact.half_width, float(wheel_radius),
+                      contact.wear_coefficient / contact.rail_density, slip_code,
+                      transient_code, growth, mean, harm, counts)
+    result = GrowthRates(growth_rate=growth.reshape(shape), mean_wear=mean.reshape(shape),
+                         wear_harmonic=harm.reshape(shape),
+                         counts=counts.reshape(shape + (kernel.N_COUNTS,)),
+                         variant=contact.variant)
+    check_edge_regimes(contact, result.total_counts, "sinusoid passages")
+    return result
+
+
+@dataclass(frozen=True)
+class SinusoidWear:
+    """Result of :func:`sinusoid_passage`.
+
+    Attributes
+    ----------
+    x : ndarray
+        Cell centres (m) over ``wavelengths`` periods, starting at X = 0.
+    profile : ndarray
+        Original profile ``Delta sin(k x)`` (m, positive downwards).
+    wear : ndarray
+        Wear depth (m) of the passage per cell (adds to ``profile``).
+    growth_rate : float
+        G (1), eq. 22.
+    mean_wear : float
+        Mean wear depth (m).
+    wear_harmonic : complex
+        lambda-component D (m) of the wear.
+    counts : EdgeCounts
+    variant : str
+    wavelength, amplitude, static_force, force_amplitude, phase : float
+        Inputs (m, m, N, N, rad).
+    steps_per_wavelength, cells_per_wavelength : int
+    """
+
+    x: np.ndarray
+    profile: np.ndarray
+    wear: np.ndarray
+    growth_rate: float
+    mean_wear: float
+    wear_harmonic: complex
+    counts: EdgeCounts
+    variant: str
+    wavelength: float
+    amplitude: float
+    static_force: float
+    force_amplitude: float
+    phase: float
+    steps_per_wavelength: int
+    cells_per_wavelength: int
+
+
+def sinusoid_passage(contact, wheel_radius: float, wavelength: float, amplitude: float,
+                     static_force: float, force_amplitude: float, phase: float, *,
+                     traction: float | None = None, wavelengths: int = 1,
+                     steps_per_wavelength: int | None = None,
+                     cells_per_wavelength: int | None = None) -> SinusoidWear:
+    """One wheel passage over ``r = Delta sin(kX)``: wear profile and G (scalar inputs).
+
+    Same physics and numerics as :func:`growth_rates`; the wear of one period is repeated
+    over ``wavelengths`` periods for display (it is periodic in the steady state).
+    Parameters as for :func:`growth_rates` (``phase`` in rad).
+    """
+    arrays = _check_inputs(wavelength, amplitude, static_force, force_amplitude, phase)
+    if any(a.ndim for a in arrays):
+        raise InputError("sinusoid_passage: scalar inputs expected (use growth_rates)")
+    wl, amp, fs, fd, ph = (float(a) for a in arrays)
+    if int(wavelengths) < 1:
+        raise InputError(f"wavelengths: must be >= 1 (got {wavelengths})")
+    steps, cells = resolution(np.array([wl]), steps_per_wavelength, cells_per_wavelength)
+    steps, cells = int(steps[0]), int(cells[0])
+    q = contact.traction if traction is None else float(traction)
+    slip_code, transient_code = variant_codes(contact)
+    wear = np.zeros(cells)
+    counts = np.zeros(kernel.N_COUNTS, dtype=np.int64)
+    _sinusoid_wear(wl, amp, fs, fd, ph, steps, cells, q, contact.friction,
+                   contact.plane_strain_modulus, contact.half_width, float(wheel_radius),
+                   contact.wear_coefficient / contact.rail_density, slip_code, transient_code,
+                   wear, counts)
+    ec = EdgeCounts.from_array(counts)
+    check_edge_regimes(contact, ec, "sinusoid passage")
+    harm = complex(_harmonic(wear, wl, wl))
+    nw = int(wavelengths)
+    x = (np.arange(cells * nw) + 0.5) * (wl / cells)
+    return SinusoidWear(x=x, profile=amp * np.sin(2 * np.pi / wl * x), wear=np.tile(wear, nw),
+                        growth_rate=float(_growth(harm, amp)), mean_wear=float(wear.mean()),
+                        wear_harmonic=harm, counts=ec, variant=contact.variant, wavelength=wl,
+                        amplitude=amp, static_force=fs, force_amplitude=fd, phase=ph,
+                        steps_per_wavelength=steps, cells_per_wavelength=cells)
