@@ -1,0 +1,43 @@
+"""``evolve info RUN.h5``: what a run file holds."""
+
+from __future__ import annotations
+
+import json
+
+HELP = "describe an evolution run file (case, variant, passages, sha256 of the profile)"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("runfile", metavar="RUN.h5", help="run file")
+    parser.add_argument("--json", action="store_true", help="print JSON")
+
+
+def run(args) -> int:
+    from ..evolution.runfile import read_info
+
+    info = read_info(args.runfile)
+    if args.json:
+        print(json.dumps(info, indent=2, sort_keys=True))
+        return 0
+    lines = [
+        ("file", info["file"]),
+        ("case", f"{info['case']} ({info['case_source']})"
+                 + (f", overrides {' '.join(info['case_overrides'])}" if info["case_overrides"] else "")),
+        ("variant", info["variant"]),
+        ("dynamics", info["dynamics"]),
+        ("evolve version", f"{info['evolve_version']} (run-file format {info['runfile_format']})"),
+        ("passages", f"{info['passages_done']} of {info['target_passes']} "
+                     f"(wear scale {info['wear_scale']:g}: {info['real_passages']:g} real passages)"),
+        ("run time", f"{info['run_time_s']:.1f} s"),
+        ("section", f"{info['section_length_m']:g} m, {info['n_cells']} cells of "
+                    f"{info['cell_size_m'] * 1e3:g} mm"),
+        ("snapshots", str(info["n_snapshots"])),
+        ("profile", f"rms {info['profile_rms_m'] * 1e6:.4g} um, mean depth "
+                    f"{info['profile_mean_m'] * 1e6:.4g} um"),
+        ("profile sha256", info["profile_sha256"]
+         + ("" if info["profile_sha256_ok"] else "  (DIFFERS from the recorded value: corrupt)")),
+    ]
+    width = max(len(k) for k, _ in lines)
+    for k, v in lines:
+        print(f"{k:<{width}}  {v}")
+    return 0

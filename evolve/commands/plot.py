@@ -1,0 +1,90 @@
+"""``evolve plot RUN.h5 [-o DIR]``: profile, 1/3-octave spectrogram, growth per band."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+HELP = "plot an evolution run file: profile, spectrogram vs passages, growth per band"
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("runfile", metavar="RUN.h5", help="run file")
+    parser.add_argument("-o", "--output", default=None, metavar="DIR",
+                        help="folder for the PNG files (created; default RUN-plots next to "
+                             "the run file)")
+
+
+def _read(path: Path) -> dict:
+    import h5py
+
+    from ..evolution.runfile import KIND
+
+    if not path.exists():
+        raise InputError(f"{path}: file not found")
+    try:
+        with h5py.File(path, "r") as f:
+            if f.attrs.get("kind") != KIND:
+                raise InputError(f"{path}: not an evolve evolution run file")
+            sn = f["snapshots"]
+            return {
+                "case": str(f.attrs.get("case_name")), "variant": str(f.attrs.get("variant")),
+                "dynamics": str(f.attrs.get("dynamics")),
+                "done": int(f.attrs.get("passages_done")),
+                "x": f["grid/x"][...], "current": f["state/profile"][...],
+                "initial": sn["profile"][0], "passage": sn["passage"][...],
+                "centre": sn["band_centre"][...], "level": sn["band_level"][...],
+                "growth": f["growth/rate"][...],
+            }
+    except (OSError, KeyError) as exc:
+        raise InputError(f"{path}: not a readable run file ({str(exc).splitlines()[0]})") from None
+
+
+def run(args) -> int:
+    from .. import plotting
+
+    path = Path(args.runfile)
+    d = _read(path)
+    out = Path(args.output) if args.output else path.with_name(path.stem + "-plots")
+    parent = out.parent if str(out.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"-o {out}: folder {parent} does not exist")
+    if out.exists() and not out.is_dir():
+        raise InputError(f"-o {out}: not a folder")
+    out.mkdir(exist_ok=True)
+    plt = plotting.pyplot()
+    title = f"{d['case']} ({d['dynamics']}, {d['variant']}), {d['done']} passages"
+
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    ax.plot(d["x"], (d["initial"] - d["initial"].mean()) * 1e6, lw=0.6, label="initial")
+    ax.plot(d["x"], (d["current"] - d["current"].mean()) * 1e6, lw=0.6,
+            label=f"after {d['done']} passages")
+    ax.invert_yaxis()  # r is positive downwards: dips plotted down
+    ax.set_xlabel("position along the rail X (m)")
+    ax.set_ylabel("roughness r - mean (um, down +)")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8)
+    plotting.save(fig, out / "profile.png")
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    level = np.where(np.isfinite(d["level"]), d["level"], np.nan)
+    mesh = ax.pcolormesh(d["passage"], d["centre"] * 1e3, level.T, shading="nearest")
+    ax.set_yscale("log")
+    ax.set_xlabel("passages")
+    ax.set_ylabel("wavelength (mm)")
+    fig.colorbar(mesh, ax=ax, label="1/3-octave level (dB re 1 um)")
+    ax.set_title(title, fontsize=9)
+    plotting.save(fig, out / "spectrogram.png")
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.semilogx(d["centre"] * 1e3, d["growth"], "o-", ms=3)
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.set_xlabel("wavelength (mm)")
+    ax.set_ylabel("growth (dB per simulated passage)")
+    ax.set_title(title + f"\nleast-squares over {d['passage'].size} snapshots", fontsize=9)
+    plotting.save(fig, out / "growth.png")
+    print(f"evolve: wrote {out / 'profile.png'}, {out / 'spectrogram.png'}, {out / 'growth.png'}")
+    return 0

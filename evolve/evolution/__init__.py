@@ -1,0 +1,13 @@
+"""Multi-pass evolution of the rail profile.
+
+The rail profile ``r(X)`` (m, positive downwards) lives on a uniform grid of cells over
+``evolution.section_length``. Each simulated passage runs one vehicle of the traffic mix over
+the section through a *passage engine* (:mod:`.engine`), which returns the wear depth it
+deposits; the controller (:mod:`.loop`) adds ``wear_scale`` times that to the profile after
+every passage and writes the run file (:mod:`.runfile`) with atomic checkpoints, so a run
+can be resumed bit-identically.
+
+Modules: :mod:`.traffic` (seeded traffic order), :mod:`.initial` (initial profile),
+:mod:`.engine` (passage engines), :mod:`.runfile` (HDF5 run file), :mod:`.loop`
+(controller), :mod:`.signals` (SIGINT/SIGTERM), :mod:`.progress` (progress output).
+"""

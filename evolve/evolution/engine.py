@@ -1,0 +1,139 @@
+"""Passage engines: one vehicle passage over the section -> wear increment and summary.
+
+An engine is built once per run (:func:`build_engine`) and then called for every passage::
+
+    wear, summary = engine.passage(profile, condition)
+
+*profile* is the rail profile r (m, positive downwards) on the evolution grid (read only),
+*condition* the :class:`~evolve.evolution.traffic.TrafficCondition` of the passage.
+``wear`` (m, per cell, adds to r) is the wear of one vehicle passage, all wheels, before
+the run's ``wear_scale``; ``summary`` is a :class:`PassageSummary` per wheel. Every wheel
+of a passage runs over the profile as it was at the start of the passage. The section is
+periodic (:mod:`evolve.evolution.initial`): each wheel's path covers it exactly once and
+wear deposited past one end lands at the other.
+
+Engines
+-------
+``quasistatic``
+    Constant contact force equal to the static load of each wheel: geometry-only wear as in
+    J.B. Nielsen, JSV 227 (1999) 915-933. The rail curvature of the profile changes the
+    patch size and the slip zone, so the wear still varies along the rail. The micro-slip
+    wear of each wheel is :func:`evolve.wear.passage_wear` (conservative cell deposition).
+``timedomain``
+    The time-domain vehicle-track passage (:mod:`evolve.timedomain`), when available.
+"""
+
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..case import Case
+from ..errors import InputError
+from .initial import Grid, evolution_grid
+from .traffic import TrafficCondition
+
+
+@dataclass(frozen=True)
+class PassageSummary:
+    """Per-wheel summary of one passage (arrays of length n_wheels).
+
+    Counts are numbers of wheel path steps in the regime.
+    """
+
+    peak_force: np.ndarray    #: N, largest contact force
+    mean_force: np.ndarray    #: N, mean contact force over the section
+    mean_wear: np.ndarray     #: m, wear depth of this wheel averaged over the section
+    contact_loss: np.ndarray  #: steps with F <= 0
+    full_slip: np.ndarray     #: steps with Q >= mu F (transient full sliding)
+    non_hertzian: np.ndarray  #: steps with 1/R <= 0 or a patch too long for the profile
+
+
+class PassageEngine(abc.ABC):
+    """A passage model built once per run (see module docstring)."""
+
+    name: str = ""
+
+    def __init__(self, case: Case, grid: Grid | None = None):
+        self.case = case
+        self.grid = grid or evolution_grid(case)
+        self.n_wheels = case.vehicle.n_wheels
+
+    @abc.abstractmethod
+    def passage(self, profile: np.ndarray,
+                condition: TrafficCondition) -> tuple[np.ndarray, PassageSummary]:
+        """Wear (m per cell, one vehicle, before wear_scale) and the per-wheel summary."""
+
+    def describe(self) -> dict:
+        """Settings recorded in the run file (JSON-serialisable)."""
+        return {"name": self.name}
+
+
+class QuasiStaticEngine(PassageEngine):
+    """Constant static load per wheel, wear from the micro-slip kernel (module docstring).
+
+    The wheel path has ``m = round(section_length / path_step)`` steps of
+    ``dl = section_length / m`` (``evolution.path_step``, default the cell size), contact
+    points ``(k + 1/2) dl``; the speed does not enter the quasi-static wear.
+    """
+
+    name = "quasistatic"
+
+    def __init__(self, case: Case, grid: Grid | None = None):
+        super().__init__(case, grid)
+        step = case.evolution.path_step or self.grid.cell_size
+        m = max(1, int(round(self.grid.length / step)))
+        self.path_step = self.grid.length / m
+        self.contact_points = (np.arange(m) + 0.5) * self.path_step
+        self.loads = [np.full(m, load) for load in case.vehicle.static_load]
+
+    def describe(self) -> dict:
+        return {"name": self.name, "path_step": self.path_step,
+                "wear": "evolve.wear.passage_wear, periodic section"}
+
+    def passage(self, profile, condition):
+        from ..wear import passage_wear
+
+        total = np.zeros(self.grid.n_cells)
+        n = self.n_wheels
+        mean_wear = np.zeros(n)
+        loss = np.zeros(n, dtype=np.int64)
+        slide = np.zeros(n, dtype=np.int64)
+        nonh = np.zeros(n, dtype=np.int64)
+        for i in range(n):
+            res = passage_wear(self.case.contact, self.case.vehicle.wheel_radius, profile,
+                               0.0, self.grid.cell_size, self.contact_points, self.loads[i],
+                               traction=condition.traction, periodic=True)
+            total += res.wear
+            mean_wear[i] = res.wear.mean()
+            c = res.counts
+            loss[i], slide[i] = c.contact_loss, c.full_sliding
+            nonh[i] = c.negative_curvature + c.long_patch
+        load = np.asarray(self.case.vehicle.static_load, dtype=float)
+        return total, PassageSummary(load.copy(), load.copy(), mean_wear, loss, slide, nonh)
+
+
+ENGINES: dict[str, type[PassageEngine]] = {"quasistatic": QuasiStaticEngine}
+
+
+def _timedomain_engine():
+    try:
+        from .timedomain_engine import TimeDomainEngine
+    except ImportError as exc:
+        raise InputError("evolution.dynamics: \"timedomain\" is not available in this "
+                         f"version ({exc})") from None
+    return TimeDomainEngine
+
+
+def build_engine(case: Case, grid: Grid | None = None) -> PassageEngine:
+    """The passage engine named by ``case.evolution.dynamics``."""
+    name = case.evolution.dynamics
+    cls = ENGINES.get(name)
+    if cls is None and name == "timedomain":
+        cls = _timedomain_engine()
+    if cls is None:
+        raise InputError(f"evolution.dynamics: unknown engine {name!r} "
+                         f"(known: {', '.join(ENGINES)}, timedomain)")
+    return cls(case, grid)

@@ -1,0 +1,107 @@
+"""The evolution controller: passages, profile update, snapshots, checkpoints.
+
+Passage ``n`` (0-based) runs the traffic entry :func:`~.traffic.traffic_index` ``(seed, n)``
+through the engine and sets ``r <- r + wear_scale * wear``. After passage ``n + 1`` a
+snapshot is taken when ``(n + 1) % snapshot_interval == 0`` and a checkpoint is written
+when ``(n + 1) % checkpoint_interval == 0``, at the target, and when a stop was requested
+(SIGINT/SIGTERM, :mod:`.signals`). Nothing but the rows since the last checkpoint is kept
+in memory. The profile, the passage count and the seed determine the rest of the run, so a
+resumed run continues bit-identically.
+
+Hooks: callables ``hook(passage, profile, summary, condition)`` run after each passage
+(``passage`` 1-based, after the update); ``checkpoint_hooks`` get ``(passage)`` after each
+checkpoint is in place.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..errors import EdgeRegimeError
+from .engine import PassageEngine
+from .runfile import Pending, PassageRecord, write_checkpoint
+from .signals import StopOnSignal
+from .traffic import resolve_traffic, traffic_index
+
+
+@dataclass(frozen=True)
+class LoopResult:
+    """Outcome of :func:`run_passages`."""
+
+    passages_done: int
+    profile: np.ndarray
+    exit_status: int      #: 0, or 128 + signal when stopped by SIGINT/SIGTERM
+    run_time: float       #: s, accumulated (including earlier runs of the file)
+
+
+@dataclass
+class Hooks:
+    passage: list[Callable] = field(default_factory=list)
+    checkpoint: list[Callable] = field(default_factory=list)
+
+
+def run_passages(path, engine: PassageEngine, profile: np.ndarray, *, passages_done: int,
+                 target: int, run_time: float = 0.0, progress=None,
+                 stop: StopOnSignal | None = None, hooks: Hooks | None = None) -> LoopResult:
+    """Run passages ``passages_done + 1 .. target`` and checkpoint them into *path*.
+
+    *path* must be a run file holding the state after *passages_done* passages.
+    An :class:`~evolve.errors.EdgeRegimeError` (``on_edge_regime = "fail"``) checkpoints
+    the passages done before it and is re-raised naming the passage.
+    """
+    case = engine.case
+    e = case.evolution
+    conditions = resolve_traffic(case)
+    shares = [c.share for c in conditions]
+    hooks = hooks or Hooks()
+    stop = stop or StopOnSignal()
+    pending = Pending()
+    profile = np.array(profile, dtype=float)
+    done = passages_done
+    t_start = time.perf_counter()
+
+    def checkpoint():
+        write_checkpoint(path, passages_done=done, profile=profile,
+                         run_time=run_time + time.perf_counter() - t_start,
+                         pending=pending, target_passes=target)
+        pending.clear()
+        for h in hooks.checkpoint:
+            h(done)
+
+    written = done
+    while done < target and not stop.requested:
+        cond = conditions[traffic_index(e.seed, done, shares)]
+        t0 = time.perf_counter()
+        view = profile.view()
+        view.flags.writeable = False  # engines read the profile, never change it
+        try:
+            wear, summary = engine.passage(view, cond)
+        except EdgeRegimeError as exc:
+            checkpoint()
+            raise EdgeRegimeError(f"passage {done + 1}: {exc} (checkpoint after passage "
+                                  f"{done} written)") from None
+        wear = np.asarray(wear, dtype=float)
+        if wear.shape != profile.shape:
+            raise RuntimeError(f"engine {engine.name}: wear of shape {wear.shape}, "
+                               f"profile {profile.shape}")
+        profile = profile + e.wear_scale * wear
+        done += 1
+        pending.records.append(PassageRecord(done, cond, summary, time.perf_counter() - t0))
+        if done % e.snapshot_interval == 0:
+            pending.snapshots.append((done, profile.copy()))
+        for h in hooks.passage:
+            h(done, profile, summary, cond)
+        if done % e.checkpoint_interval == 0 or done == target or stop.requested:
+            checkpoint()
+            written = done
+        if progress is not None:
+            progress.update(done)
+    if written != done or pending:
+        checkpoint()
+    elif stop.requested and done == passages_done:
+        checkpoint()  # stopped before the first passage: record the run time
+    return LoopResult(done, profile, stop.exit_status, run_time + time.perf_counter() - t_start)

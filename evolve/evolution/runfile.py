@@ -1,0 +1,450 @@
+"""The HDF5 run file of an evolution and its atomic checkpoints.
+
+Layout (``kind = "evolution"``; every dataset has ``units`` and ``description``)::
+
+    /                 case attributes (evolve.io.h5.write_case_attrs), runfile_format,
+                      dynamics, engine, wear_scale, seed, passages_done, target_passes,
+                      run_time (s), profile_sha256, created, numpy/h5py/python versions
+    /grid/x           cell centres (m)
+    /traffic/...      resolved traffic entries: share, speed (m/s), traction (N)
+    /state/profile    current profile r (m, positive downwards) after passages_done
+    /summary/...      one row per passage: passage, traffic_index, speed, traction,
+                      peak_force, mean_force (N), mean_wear (m) per wheel, contact_loss,
+                      full_slip, non_hertzian (steps) per wheel, wall_time (s)
+    /snapshots/...    passage, profile (m) every snapshot_interval passages (and 0),
+                      narrow-band psd (m^3 vs wavenumber 1/m), band_level (dB re 1 um vs
+                      band_centre m)
+    /growth/rate      growth per band (dB per passage), least-squares over the snapshots
+
+Crash safety: the file is never modified in place. A checkpoint copies the current file into
+a temporary file in the same folder, appends the new rows, writes the new state, flushes
+and fsyncs it and moves it over the old name with ``os.replace`` (then fsyncs the folder).
+A kill at any moment leaves either the old or the new complete file. All datasets carry
+HDF5 Fletcher-32 checksums and the profile's sha256 is an attribute, so corruption is
+detected when the file is opened for resuming (:func:`open_run` with ``verify=True``).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import json
+import os
+import platform
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__, roughness
+from ..case import Case, case_from_text
+from ..errors import InputError
+from ..io.h5 import write_case_attrs
+from .engine import PassageSummary
+from .initial import Grid, evolution_grid
+from .traffic import TrafficCondition
+
+KIND = "evolution"
+FORMAT_VERSION = 1
+SUMMARY_CHUNK = 1024  #: rows per HDF5 chunk of the per-passage summary
+SPECTRUM_WINDOW = "hann"
+SPECTRUM_DETREND = "linear"
+
+_PER_WHEEL = {  # name: (dtype, units, description)
+    "peak_force": ("f8", "N", "peak contact force per wheel in the passage"),
+    "mean_force": ("f8", "N", "mean contact force per wheel over the section"),
+    "mean_wear": ("f8", "m", "wear depth deposited by each wheel, mean over the section "
+                             "(before wear_scale)"),
+    "contact_loss": ("i8", "1", "path steps with loss of contact (F <= 0) per wheel"),
+    "full_slip": ("i8", "1", "path steps with full sliding (Q >= mu F) per wheel"),
+    "non_hertzian": ("i8", "1", "path steps with non-Hertzian curvature per wheel"),
+}
+_PER_PASSAGE = {
+    "passage": ("i8", "1", "passage number (1-based) after which the row applies"),
+    "traffic_index": ("i8", "1", "index of the traffic entry of the passage"),
+    "speed": ("f8", "m/s", "vehicle speed"),
+    "traction": ("f8", "N", "traction per wheel"),
+    "wall_time": ("f8", "s", "computing time of the passage"),
+}
+
+
+@dataclass
+class PassageRecord:
+    """One passage's row of ``/summary`` (kept only until the next checkpoint)."""
+
+    passage: int
+    condition: TrafficCondition
+    summary: PassageSummary
+    wall_time: float
+
+
+@dataclass
+class Pending:
+    """Rows and snapshots produced since the last checkpoint (bounded in size)."""
+
+    records: list[PassageRecord] = field(default_factory=list)
+    snapshots: list[tuple[int, np.ndarray]] = field(default_factory=list)
+
+    def clear(self) -> None:
+        self.records.clear()
+        self.snapshots.clear()
+
+    def __bool__(self) -> bool:
+        return bool(self.records or self.snapshots)
+
+
+@dataclass(frozen=True)
+class RunState:
+    """What a run file says about a run (see :func:`open_run`)."""
+
+    path: Path
+    case: Case
+    grid: Grid
+    profile: np.ndarray       #: current profile (m)
+    passages_done: int
+    target_passes: int
+    run_time: float           #: s, accumulated over run and resumes
+    profile_sha256: str
+    attrs: dict               #: the root attributes as read
+
+
+def profile_sha256(profile: np.ndarray) -> str:
+    """sha256 of the profile's float64 little-endian bytes."""
+    return hashlib.sha256(np.ascontiguousarray(profile, dtype="<f8").tobytes()).hexdigest()
+
+
+def _ds(group, name, data=None, *, units, description, shape=None, maxshape=None,
+        dtype="f8", chunks=None):
+    """A checksummed (Fletcher-32, chunked) dataset with units and description."""
+    if data is not None:
+        data = np.asarray(data)
+        shape = data.shape
+        dtype = data.dtype
+    if chunks is None:
+        chunks = tuple(max(1, min(s if s else 1, 4096)) for s in shape) if shape else None
+    ds = group.create_dataset(name, shape=shape, dtype=dtype, data=data, maxshape=maxshape,
+                              chunks=chunks, fletcher32=True)
+    ds.attrs["units"] = units
+    ds.attrs["description"] = description
+    return ds
+
+
+def _fsync_path(path: Path, directory: bool = False) -> None:
+    fd = os.open(path, os.O_RDONLY | (os.O_DIRECTORY if directory else 0))
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _commit(tmp: Path, path: Path) -> None:
+    """fsync *tmp*, move it over *path*, fsync the folder."""
+    _fsync_path(tmp)
+    os.replace(tmp, path)
+    _fsync_path(path.parent if str(path.parent) else Path("."), directory=True)
+
+
+def _temp_beside(path: Path) -> Path:
+    parent = path.parent if str(path.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(dir=parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make the run file private
+    return Path(tmp)
+
+
+def band_centres(grid: Grid) -> np.ndarray:
+    """The one-third-octave centres (m) recorded for a run on *grid*."""
+    return roughness.resolved_band_centres(grid.n_cells, grid.cell_size, min_bins=3)
+
+
+def _spectra(profile: np.ndarray, grid: Grid, centres: np.ndarray):
+    spec = roughness.narrowband_spectrum(profile, grid.cell_size, window=SPECTRUM_WINDOW,
+                                         detrend=SPECTRUM_DETREND)
+    bands = roughness.band_levels(spec, centres, min_bins=3)
+    return spec, bands
+
+
+def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
+                    engine_attrs: dict, target_passes: int, force: bool = False) -> None:
+    """Write a new run file at passage 0 with the initial *profile* as snapshot 0.
+
+    Refuses (InputError) an existing *path* unless *force*.
+    """
+    import h5py
+
+    p = Path(path)
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"-o {p}: folder {parent} does not exist")
+    if p.exists() and not force:
+        raise InputError(f"-o {p}: file exists (use --force to overwrite)")
+    grid = evolution_grid(case)
+    profile = np.ascontiguousarray(profile, dtype=float)
+    if profile.shape != (grid.n_cells,):
+        raise InputError(f"initial profile: expected {grid.n_cells} cells, got {profile.shape}")
+    n_w = case.vehicle.n_wheels
+    centres = band_centres(grid)
+    spec, bands = _spectra(profile, grid, centres)
+    tmp = _temp_beside(p)
+    try:
+        with h5py.File(tmp, "w") as f:
+            write_case_attrs(f, case, KIND)
+            e = case.evolution
+            f.attrs.update({
+                "runfile_format": FORMAT_VERSION, "dynamics": e.dynamics,
+                "engine": json.dumps(engine_attrs, sort_keys=True),
+                "wear_scale": e.wear_scale, "seed": e.seed,
+                "snapshot_interval": e.snapshot_interval,
+                "checkpoint_interval": e.checkpoint_interval,
+                "section_length": grid.length, "cell_size": grid.cell_size,
+                "passages_done": 0, "target_passes": int(target_passes), "run_time": 0.0,
+                "profile_sha256": profile_sha256(profile),
+                "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+                "numpy_version": np.__version__, "h5py_version": h5py.__version__,
+                "python_version": platform.python_version(),
+            })
+            g = f.create_group("grid")
+            x = _ds(g, "x", grid.x, units="m", description="cell centres along the rail")
+            x.make_scale("x")
+            from .traffic import resolve_traffic
+            tr = resolve_traffic(case)
+            t = f.create_group("traffic")
+            _ds(t, "share", [c.share for c in tr], units="1", description="share of passages")
+            _ds(t, "speed", [c.speed for c in tr], units="m/s", description="vehicle speed")
+            _ds(t, "traction", [c.traction for c in tr], units="N",
+                description="traction per wheel")
+            s = f.create_group("state")
+            _ds(s, "profile", profile, units="m",
+                description="rail profile r (positive downwards) after passages_done passages")
+            sm = f.create_group("summary")
+            for name, (dt, units, desc) in _PER_PASSAGE.items():
+                _ds(sm, name, shape=(0,), maxshape=(None,), dtype=dt, units=units,
+                    description=desc, chunks=(SUMMARY_CHUNK,))
+            for name, (dt, units, desc) in _PER_WHEEL.items():
+                _ds(sm, name, shape=(0, n_w), maxshape=(None, n_w), dtype=dt, units=units,
+                    description=desc, chunks=(SUMMARY_CHUNK, n_w))
+            sn = f.create_group("snapshots")
+            _ds(sn, "passage", [0], maxshape=(None,), units="1",
+                description="passages done at the snapshot", chunks=(SUMMARY_CHUNK,))
+            _ds(sn, "profile", profile[None, :], maxshape=(None, grid.n_cells), units="m",
+                description="rail profile r (positive downwards)", chunks=(1, grid.n_cells))
+            k = _ds(sn, "wavenumber", spec.wavenumber, units="1/m",
+                    description="narrow-band wavenumber (cycles per metre)")
+            k.make_scale("wavenumber")
+            _ds(sn, "psd", spec.psd[None, :], maxshape=(None, spec.psd.size), units="m^3",
+                description=f"one-sided narrow-band PSD ({SPECTRUM_WINDOW} window, "
+                            f"{SPECTRUM_DETREND} detrend; sum(psd) dk = mean square)",
+                chunks=(1, spec.psd.size))
+            c = _ds(sn, "band_centre", centres, units="m",
+                    description="exact 1/3-octave centre wavelength 10^(-n/10) m")
+            c.make_scale("band_centre")
+            _ds(sn, "band_level", bands.level_db[None, :], maxshape=(None, centres.size),
+                units="dB re 1e-6 m", description="1/3-octave roughness level "
+                "10 log10(<r^2>_band / (1 um)^2)", chunks=(SUMMARY_CHUNK, max(1, centres.size)))
+            gr = f.create_group("growth")
+            _ds(gr, "rate", np.full(centres.size, np.nan), units="dB/passage",
+                description="growth per band: least-squares slope of band_level over the "
+                            "snapshots (NaN: fewer than two snapshots)")
+        _commit(tmp, p)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _append(ds, rows: np.ndarray) -> None:
+    n = ds.shape[0]
+    ds.resize(n + rows.shape[0], axis=0)
+    ds[n:] = rows
+
+
+def write_checkpoint(path: str | os.PathLike, *, passages_done: int, profile: np.ndarray,
+                     run_time: float, pending: Pending, target_passes: int | None = None) -> None:
+    """Write a new complete run file: the old one plus *pending* rows and the new state.
+
+    The old file is only read; the new one replaces it atomically (see module docstring).
+    """
+    import h5py
+
+    p = Path(path)
+    tmp = _temp_beside(p)
+    try:
+        with h5py.File(p, "r") as src, h5py.File(tmp, "w") as dst:
+            for key, value in src.attrs.items():
+                dst.attrs[key] = value
+            for name in src:
+                src.copy(src[name], dst, name=name)
+            dst.attrs["passages_done"] = int(passages_done)
+            dst.attrs["run_time"] = float(run_time)
+            if target_passes is not None:
+                dst.attrs["target_passes"] = int(target_passes)
+            dst.attrs["profile_sha256"] = profile_sha256(profile)
+            dst["state/profile"][...] = profile
+            if pending.records:
+                sm = dst["summary"]
+                recs = pending.records
+                cols = {
+                    "passage": [r.passage for r in recs],
+                    "traffic_index": [r.condition.index for r in recs],
+                    "speed": [r.condition.speed for r in recs],
+                    "traction": [r.condition.traction for r in recs],
+                    "wall_time": [r.wall_time for r in recs],
+                }
+                for name, values in cols.items():
+                    _append(sm[name], np.asarray(values, dtype=sm[name].dtype))
+                for name in _PER_WHEEL:
+                    _append(sm[name], np.stack([np.asarray(getattr(r.summary, name))
+                                                for r in recs]).astype(sm[name].dtype))
+            if pending.snapshots:
+                sn = dst["snapshots"]
+                x = dst["grid/x"]
+                grid = Grid(x.shape[0], float(dst.attrs["cell_size"]))
+                centres = sn["band_centre"][...]
+                for passage, prof in pending.snapshots:
+                    spec, bands = _spectra(prof, grid, centres)
+                    _append(sn["passage"], np.array([passage]))
+                    _append(sn["profile"], prof[None, :])
+                    _append(sn["psd"], spec.psd[None, :])
+                    _append(sn["band_level"], bands.level_db[None, :])
+                levels = sn["band_level"][...]  # small: n_snapshots x n_bands
+                dst["growth/rate"][...] = roughness.band_growth_rate(sn["passage"][...], levels)
+        _commit(tmp, p)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _verify_datasets(f, where: Path) -> None:
+    """Read every dataset (row blocks) so HDF5 checks the Fletcher-32 checksums."""
+    import h5py
+
+    bad = []
+
+    def visit(name, obj):
+        if isinstance(obj, h5py.Dataset) and not bad:
+            try:
+                if obj.ndim == 0 or obj.shape[0] == 0:
+                    obj[()]
+                else:
+                    step = max(1, (1 << 22) // max(1, obj.dtype.itemsize * int(np.prod(obj.shape[1:]))))
+                    for i in range(0, obj.shape[0], step):
+                        obj[i:i + step]
+            except (OSError, RuntimeError, ValueError) as exc:
+                bad.append(f"{name} ({str(exc).splitlines()[0]})")
+
+    try:
+        f.visititems(visit)
+    except (OSError, RuntimeError, ValueError, KeyError) as exc:
+        raise InputError(f"{where}: corrupt run file ({str(exc).splitlines()[0]})") from None
+    if bad:
+        raise InputError(f"{where}: corrupt run file: dataset {bad[0]}")
+
+
+def open_run(path: str | os.PathLike, *, verify: bool = True,
+             check_version: bool = True) -> RunState:
+    """Read and check a run file.
+
+    InputError (one line) when the file is missing, truncated or corrupt (checksums,
+    profile sha256), not an evolution run file, of another run-file format or evolve version
+    (*check_version*), or when its case no longer gives the recorded fingerprint.
+    """
+    import h5py
+
+    p = Path(path)
+    if not p.exists():
+        raise InputError(f"{p}: file not found")
+    try:
+        f = h5py.File(p, "r")
+    except OSError as exc:
+        raise InputError(f"{p}: not a readable HDF5 file, truncated or corrupt "
+                         f"({str(exc).splitlines()[0]})") from None
+    with f:
+        try:
+            attrs = {k: (v.item() if isinstance(v, np.generic) else v) for k, v in f.attrs.items()}
+        except (OSError, RuntimeError) as exc:
+            raise InputError(f"{p}: corrupt run file attributes ({str(exc).splitlines()[0]})") from None
+        if attrs.get("kind") != KIND:
+            raise InputError(f"{p}: not an evolve evolution run file (kind: {attrs.get('kind', 'none')})")
+        fmt = attrs.get("runfile_format")
+        if fmt != FORMAT_VERSION:
+            raise InputError(f"{p}: run-file format {fmt}, this evolve reads format {FORMAT_VERSION}")
+        version = attrs.get("evolve_version")
+        if check_version and version != __version__:
+            raise InputError(f"{p}: written by evolve {version}, this is evolve {__version__} "
+                             "(resume needs the same version to continue bit-identically)")
+        if verify:
+            _verify_datasets(f, p)
+        try:
+            profile = f["state/profile"][...]
+            n_cells = f["grid/x"].shape[0]
+        except (KeyError, OSError, RuntimeError) as exc:
+            raise InputError(f"{p}: corrupt run file ({str(exc).splitlines()[0]})") from None
+    sha = profile_sha256(profile)
+    if sha != attrs.get("profile_sha256"):
+        raise InputError(f"{p}: corrupt run file: profile sha256 {sha[:12]}... differs from "
+                         f"the recorded {str(attrs.get('profile_sha256'))[:12]}...")
+    try:
+        case = case_from_text(attrs["case_toml"], source=attrs.get("case_source", ""),
+                              overrides=json.loads(attrs.get("case_overrides", "[]")))
+    except InputError as exc:
+        raise InputError(f"{p}: the recorded case no longer loads ({exc})") from None
+    if case.fingerprint() != attrs.get("case_fingerprint"):
+        raise InputError(f"{p}: the recorded case gives fingerprint {case.fingerprint()[:12]}... "
+                         f"with this evolve, the file records {str(attrs.get('case_fingerprint'))[:12]}... "
+                         "(case definition changed)")
+    grid = evolution_grid(case)
+    if grid.n_cells != n_cells or profile.shape != (n_cells,):
+        raise InputError(f"{p}: grid of {n_cells} cells does not match the case ({grid.n_cells})")
+    return RunState(path=p, case=case, grid=grid, profile=profile,
+                    passages_done=int(attrs["passages_done"]),
+                    target_passes=int(attrs["target_passes"]),
+                    run_time=float(attrs["run_time"]), profile_sha256=sha, attrs=attrs)
+
+
+def read_info(path: str | os.PathLike) -> dict:
+    """Summary of a run file (no case re-parsing, no version check), JSON-serialisable.
+
+    ``profile_sha256`` is computed from the stored profile's bytes; ``profile_sha256_ok``
+    tells whether it equals the recorded value. InputError for an unreadable file.
+    """
+    import h5py
+
+    p = Path(path)
+    if not p.exists():
+        raise InputError(f"{p}: file not found")
+    try:
+        with h5py.File(p, "r") as f:
+            a = {k: (v.item() if isinstance(v, np.generic) else v) for k, v in f.attrs.items()}
+            if a.get("kind") != KIND:
+                raise InputError(f"{p}: not an evolve evolution run file (kind: {a.get('kind', 'none')})")
+            profile = f["state/profile"][...]
+            n_snap = int(f["snapshots/passage"].shape[0])
+            n_rows = int(f["summary/passage"].shape[0])
+    except OSError as exc:
+        raise InputError(f"{p}: not a readable HDF5 file, truncated or corrupt "
+                         f"({str(exc).splitlines()[0]})") from None
+    except KeyError as exc:
+        raise InputError(f"{p}: corrupt run file (missing {exc})") from None
+    sha = profile_sha256(profile)
+    done = int(a.get("passages_done", 0))
+    detrended = profile - profile.mean()
+    return {
+        "file": str(p), "case": a.get("case_name"), "case_source": a.get("case_source"),
+        "case_overrides": json.loads(a.get("case_overrides", "[]")),
+        "case_fingerprint": a.get("case_fingerprint"), "variant": a.get("variant"),
+        "dynamics": a.get("dynamics"), "engine": json.loads(a.get("engine", "{}")),
+        "evolve_version": a.get("evolve_version"), "runfile_format": a.get("runfile_format"),
+        "passages_done": done, "target_passes": int(a.get("target_passes", 0)),
+        "wear_scale": float(a.get("wear_scale", 1.0)),
+        "real_passages": done * float(a.get("wear_scale", 1.0)),
+        "run_time_s": float(a.get("run_time", 0.0)),
+        "section_length_m": float(a.get("section_length", 0.0)),
+        "cell_size_m": float(a.get("cell_size", 0.0)), "n_cells": int(profile.size),
+        "n_snapshots": n_snap, "summary_rows": n_rows,
+        "profile_rms_m": float(np.sqrt(np.mean(detrended ** 2))),
+        "profile_mean_m": float(profile.mean()),
+        "profile_sha256": sha, "profile_sha256_ok": sha == a.get("profile_sha256"),
+        "created": a.get("created"),
+    }
