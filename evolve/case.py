@@ -201,6 +201,10 @@ class Evolution:
                                      "to the case file")
     path_step: float | None = field(None, unit="m", check="positive",
                                     doc="quasistatic wheel path step (default: cell_size)")
+    curvature_filter: str = field(
+        "patch", choices=("patch", "patch2", "none"),
+        doc="profile given to the wear kernel for the rail curvature: mean over the static "
+            "Hertz patch [X-a, X+a] (patch), that mean taken twice (patch2), or raw (none)")
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,9 @@ from scipy.integrate import quad
 
 from evolve import contact2d
 from evolve.case import load_case
-from evolve.evolution.engine import QuasiStaticEngine, build_engine
+from evolve.evolution.engine import (
+    QuasiStaticEngine, build_engine, patch_mean_profile, static_half_lengths,
+)
 from evolve.evolution.initial import evolution_grid, initial_profile
 from evolve.evolution.traffic import resolve_traffic
 from evolve.wear.kernel import profile_curvature
@@ -63,14 +65,15 @@ def test_deposited_volume_equals_density_integral(variant):
     volume = wear.sum() * grid.cell_size  # per unit rail width, all wheels
     loads = set(case.vehicle.static_load)
     assert len(loads) == 1  # equal static loads: the four wheels deposit the same wear
+    seen = engine.curvature_profiles(profile)[0]  # the profile the kernel is given
     expected = case.vehicle.n_wheels * density_integral(
-        case, profile, grid.cell_size, engine.contact_points, engine.path_step, loads.pop(),
+        case, seen, grid.cell_size, engine.contact_points, engine.path_step, loads.pop(),
         cond.traction)
     assert volume == pytest.approx(expected, rel=1e-7)
     assert summary.mean_wear.sum() * grid.length == pytest.approx(volume, rel=1e-12)
     assert np.all(summary.full_slip == 0) and np.all(summary.contact_loss == 0)
     # geometry-only wear varies along the rail; a flat rail wears uniformly
-    assert np.ptp(wear) > 0.05 * wear.mean()
+    assert np.ptp(wear) > 0.01 * wear.mean()
 
 
 def test_flat_rail_wears_uniformly_by_the_analytic_depth():
@@ -96,3 +99,21 @@ def test_flat_rail_wears_uniformly_by_the_analytic_depth():
     assert np.allclose(wear, 4 * depth, rtol=1e-9)
     assert 4 * depth == pytest.approx(1.01e-9, rel=0.01)  # ~1 nm per 4-wheel passage
     assert np.allclose(summary.mean_wear, depth, rtol=1e-9)
+
+
+def test_patch_mean_of_a_sine_is_the_sinc_factor():
+    case = small_case()
+    grid = evolution_grid(case)
+    k = 2 * np.pi / 0.05
+    r = 2e-6 * np.sin(k * grid.x)
+    a = static_half_lengths(case)[0]
+    assert a == pytest.approx(6.3e-3, rel=0.01)
+    once = patch_mean_profile(r, grid, a)
+    twice = patch_mean_profile(r, grid, a, times=2)
+    sinc = np.sin(k * a) / (k * a)
+    assert np.allclose(once, sinc * r, atol=2e-3 * 2e-6)
+    assert np.allclose(twice, sinc ** 2 * r, atol=2e-3 * 2e-6)
+    # the filtered profile is what the default engine's kernel sees
+    engine = build_engine(case, grid)
+    assert engine.curvature_profiles.mode == "patch"
+    assert np.array_equal(engine.curvature_profiles(r)[2], once)

@@ -20,7 +20,19 @@ Engines
     patch size and the slip zone, so the wear still varies along the rail. The micro-slip
     wear of each wheel is :func:`evolve.wear.passage_wear` (conservative cell deposition).
 ``timedomain``
-    The time-domain vehicle-track passage (:mod:`evolve.timedomain`), when available.
+    The time-domain vehicle-track passage (:mod:`evolve.timedomain`), then the same kernel
+    per wheel (:mod:`.timedomain_engine`).
+
+Curvature filter (``evolution.curvature_filter``)
+-------------------------------------------------
+The kernel takes the rail curvature ``d2r/dX2`` from the profile it is given. With the raw
+profile (``none``) the point curvature of wavelengths shorter than the patch feeds back
+into the wear and the cell-scale roughness grows without bound (the non-Hertzian step
+counts rise). ``patch`` (default) gives the kernel the profile averaged over the static
+Hertz patch ``[X - a, X + a]`` of the wheel, the time-domain contact filter, i.e. the
+patch-mean curvature; ``patch2`` takes that mean twice (a triangular weight over
+``[X - 2a, X + 2a]``), which also damps the filter's side lobes. The wear is deposited on
+the raw grid either way.
 """
 
 from __future__ import annotations
@@ -51,6 +63,60 @@ class PassageSummary:
     non_hertzian: np.ndarray  #: steps with 1/R <= 0 or a patch too long for the profile
 
 
+def static_half_lengths(case: Case) -> np.ndarray:
+    """Hertz half-length ``a`` (m) of each wheel at its static load on a smooth rail."""
+    from ..contact2d import half_length
+
+    c = case.contact
+    return np.asarray(half_length(np.asarray(case.vehicle.static_load, dtype=float),
+                                  1.0 / case.vehicle.wheel_radius, c.half_width,
+                                  c.plane_strain_modulus), dtype=float)
+
+
+def patch_mean_profile(profile: np.ndarray, grid: Grid, half_length: float,
+                       times: int = 1) -> np.ndarray:
+    """The periodic *profile* (m) averaged *times* times over ``[X - a, X + a]``.
+
+    The mean of the piecewise-linear profile, as the time-domain contact filter
+    (:meth:`evolve.timedomain.passage.Profile.sample`), on three periods of the section.
+    """
+    from ..timedomain.passage import Profile
+
+    out = np.asarray(profile, dtype=float)
+    L = grid.length
+    if half_length >= L:
+        raise InputError(f"evolution.section_length: {L} m shorter than the contact patch "
+                         f"half length {half_length:.3g} m")
+    for _ in range(times):
+        tiled = Profile(x0=-L + 0.5 * grid.cell_size, dx=grid.cell_size, heights=np.tile(out, 3))
+        out = tiled.sample(grid.x, half_length)
+    return out
+
+
+class CurvatureFilter:
+    """The profile each wheel's wear kernel sees (``evolution.curvature_filter``)."""
+
+    TIMES = {"none": 0, "patch": 1, "patch2": 2}
+
+    def __init__(self, case: Case, grid: Grid):
+        self.mode = case.evolution.curvature_filter
+        self.times = self.TIMES[self.mode]
+        self.grid = grid
+        self.half_lengths = static_half_lengths(case)
+
+    def __call__(self, profile: np.ndarray) -> list[np.ndarray]:
+        """One filtered profile per wheel (shared between wheels of equal load)."""
+        if self.times == 0:
+            return [profile] * self.half_lengths.size
+        done: dict[float, np.ndarray] = {}
+        out = []
+        for a in self.half_lengths:
+            if a not in done:
+                done[a] = patch_mean_profile(profile, self.grid, float(a), self.times)
+            out.append(done[a])
+        return out
+
+
 class PassageEngine(abc.ABC):
     """A passage model built once per run (see module docstring)."""
 
@@ -60,6 +126,7 @@ class PassageEngine(abc.ABC):
         self.case = case
         self.grid = grid or evolution_grid(case)
         self.n_wheels = case.vehicle.n_wheels
+        self.curvature_profiles = CurvatureFilter(case, self.grid)
 
     @abc.abstractmethod
     def passage(self, profile: np.ndarray,
@@ -91,6 +158,7 @@ class QuasiStaticEngine(PassageEngine):
 
     def describe(self) -> dict:
         return {"name": self.name, "path_step": self.path_step,
+                "curvature_filter": self.curvature_profiles.mode,
                 "wear": "evolve.wear.passage_wear, periodic section"}
 
     def passage(self, profile, condition):
@@ -102,8 +170,9 @@ class QuasiStaticEngine(PassageEngine):
         loss = np.zeros(n, dtype=np.int64)
         slide = np.zeros(n, dtype=np.int64)
         nonh = np.zeros(n, dtype=np.int64)
+        seen = self.curvature_profiles(profile)
         for i in range(n):
-            res = passage_wear(self.case.contact, self.case.vehicle.wheel_radius, profile,
+            res = passage_wear(self.case.contact, self.case.vehicle.wheel_radius, seen[i],
                                0.0, self.grid.cell_size, self.contact_points, self.loads[i],
                                traction=condition.traction, periodic=True)
             total += res.wear

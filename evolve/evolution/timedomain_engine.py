@@ -1,0 +1,110 @@
+"""The ``timedomain`` passage engine: the vehicle-track passage, then the wear kernel per wheel.
+
+Each passage runs all wheels of the case over the section ``[0, L)`` with
+:func:`evolve.timedomain.simulate_passage` on a :class:`~evolve.timedomain.model.TrackModel`
+built once per run (sleepers at ``X = j * supports.spacing``, the section starting at a
+sleeper). The rail the wheels run on is the periodic section repeated along the track, so
+the run-in (``timedomain.settle_length``) and the trailing wheels see the same corrugation
+as the section itself.
+
+Wear: the contact points of each wheel inside ``[0, L)`` and their forces go to
+:func:`evolve.wear.passage_wear` on the section extended by a margin on both sides (the
+profile, after the curvature filter of :mod:`.engine`, wrapped periodically into the
+margin), and the deposit is folded back modulo ``L``:
+every rail cell is passed exactly once per wheel and no wear is lost at the ends. To make
+the path cover exactly one period, the time step is reduced to ``dt' = L / (V m)`` with
+``m = ceil(L / (V dt))`` steps (never above ``timedomain.time_step``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ..case import Case
+from .engine import PassageEngine, PassageSummary
+from .initial import Grid
+from .traffic import TrafficCondition
+
+MARGIN = 0.05  #: m of extended grid on each side for patches reaching past the section ends
+
+
+class TimeDomainEngine(PassageEngine):
+    """Four-wheel time-domain passage + micro-slip wear (module docstring)."""
+
+    name = "timedomain"
+
+    def __init__(self, case: Case, grid: Grid | None = None):
+        super().__init__(case, grid)
+        from ..timedomain.passage import track_model
+
+        self.model = track_model(case)
+        self.margin_cells = int(math.ceil(MARGIN / self.grid.cell_size))
+        n, mc = self.grid.n_cells, self.margin_cells
+        self._ext_index = np.arange(-mc, n + mc) % n   # extended cell -> section cell
+        self._cases: dict[float, tuple[Case, int]] = {}
+
+    def describe(self) -> dict:
+        td = self.case.timedomain
+        return {"name": self.name, "damping_law": "viscous", "time_step_max": td.time_step,
+                "model_length": self.model.length, "contact_filter": td.contact_filter,
+                "curvature_filter": self.curvature_profiles.mode,
+                "wear": "evolve.wear.passage_wear, path folded onto the periodic section"}
+
+    def _case_for(self, speed: float) -> tuple[Case, int]:
+        """The case with the reduced time step for *speed*, and the steps per section."""
+        got = self._cases.get(speed)
+        if got is None:
+            L = self.grid.length
+            m = int(math.ceil(L / (speed * self.case.timedomain.time_step) - 1e-9))
+            td = dataclasses.replace(self.case.timedomain, time_step=L / (speed * m))
+            got = (dataclasses.replace(self.case, timedomain=td), m)
+            self._cases[speed] = got
+        return got
+
+    def _roughness(self, profile: np.ndarray, x_lo: float, x_hi: float):
+        from ..timedomain.passage import Profile
+
+        L, dx = self.grid.length, self.grid.cell_size
+        first = int(math.floor(x_lo / L)) - 1
+        last = int(math.ceil(x_hi / L)) + 1
+        heights = np.tile(profile, last - first)
+        return Profile(x0=first * L + 0.5 * dx, dx=dx, heights=heights)
+
+    def passage(self, profile, condition: TrafficCondition):
+        from ..timedomain.passage import simulate_passage
+        from ..wear import passage_wear
+
+        case, m = self._case_for(condition.speed)
+        L, dx = self.grid.length, self.grid.cell_size
+        offsets = np.asarray(case.vehicle.wheel_positions) - case.vehicle.wheel_positions[0]
+        x_lo = -case.timedomain.settle_length - offsets[-1] - MARGIN
+        rough = self._roughness(profile, x_lo, L + MARGIN)
+        res = simulate_passage(case, rough, x_start=0.0, x_end=L, speed=condition.speed,
+                               model=self.model)
+        dl = res.path_step
+        n, mc = self.grid.n_cells, self.margin_cells
+        seen = self.curvature_profiles(profile)
+        total = np.zeros(n)
+        nw = self.n_wheels
+        peak, mean_f, mean_w = np.zeros(nw), np.zeros(nw), np.zeros(nw)
+        loss, slide, nonh = (np.zeros(nw, dtype=np.int64) for _ in range(3))
+        for i in range(nw):
+            X, F = res.position[i], res.force[i]
+            sel = (X >= -0.5 * dl) & (X < L - 0.5 * dl)  # m points, one per path step
+            xw, fw = X[sel], F[sel]
+            if xw.size != m:
+                raise RuntimeError(f"timedomain engine: wheel {i + 1} has {xw.size} path "
+                                   f"points in the section, expected {m}")
+            ext = np.ascontiguousarray(seen[i][self._ext_index])
+            w = passage_wear(case.contact, case.vehicle.wheel_radius, ext, -mc * dx,
+                             dx, xw, fw, traction=condition.traction, periodic=False)
+            folded = np.bincount(self._ext_index, weights=w.wear, minlength=n)
+            total += folded
+            peak[i], mean_f[i], mean_w[i] = fw.max(), fw.mean(), folded.mean()
+            c = w.counts
+            loss[i], slide[i] = c.contact_loss, c.full_sliding
+            nonh[i] = c.negative_curvature + c.long_patch
+        return total, PassageSummary(peak, mean_f, mean_w, loss, slide, nonh)
