@@ -65,6 +65,9 @@ def main(argv: list[str] | None = None) -> int:
     except EdgeRegimeError as exc:  # a run told to stop on an edge regime did so
         print(f"evolve: stopped: {exc}", file=sys.stderr)
         return 3
+    except BrokenPipeError:  # output piped into e.g. `head`: not an error of ours
+        sys.stderr.close()
+        return 0
     except KeyboardInterrupt:
         print("evolve: interrupted", file=sys.stderr)
         return 130

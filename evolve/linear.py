@@ -1,0 +1,171 @@
+"""The memo's linear frequency-domain growth-rate model (Wu & Thompson 2002, section 4.2).
+
+For each frequency f the corrugation wavelength is ``lambda = V / f``. The multi-wheel
+force model (:func:`evolve.interaction.active_forces`) gives the active force per unit
+roughness ``H`` at each wheel for each wheel-1 position; with the roughness amplitude
+``Delta`` (``analysis.roughness_amplitude``) the dynamic force is ``F_d = |H| Delta`` with
+phase lag ``phi_d = -arg H``. One passage of the wheel over ``Delta sin(kX)`` with
+``F = F_s + F_d sin(kX - phi_d)`` through the wear kernel gives the growth rate ``G``
+(memo eq. 22, :mod:`evolve.wear.sinusoid`).
+
+Beyond the memo the result also holds
+* ``growth_locomotive``: the sum of ``G`` over the wheels of one vehicle passage (to first
+  order in ``G`` the amplitude after n wheels is ``Delta (1 + sum G)``), per wheel-1
+  position; and
+* ``growth_mean``: its average over the wheel-1 positions. The default positions (sleeper,
+  1/4 span left, mid-span, 1/4 span right) sample the span uniformly, so this is the
+  span average that a wheel meets at a random position.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from .case import Case
+from .interaction import ForceSpectrum, active_forces
+from .wear import _COUNT_NAMES as COUNT_NAMES
+
+
+@dataclass(frozen=True)
+class LinearGrowth:
+    """Result of the linear growth model.
+
+    Attributes
+    ----------
+    case : Case
+    forces : ForceSpectrum
+        Active force per unit roughness, shapes ``(n_p, n_w, n_f)``.
+    speed : float
+        m/s.
+    roughness_amplitude : float
+        Delta (m).
+    growth : ndarray, shape (n_p, n_w, n_f)
+        G (1, per wheel passage) of each wheel at each wheel-1 position.
+    edge_counts : ndarray, shape (n_p, n_w, n_f, n_counts)
+        Kernel edge-regime counts per evaluation (see :mod:`evolve.wear`).
+    edge_names : tuple of str
+    """
+
+    case: Case
+    forces: ForceSpectrum
+    speed: float
+    roughness_amplitude: float
+    growth: np.ndarray
+    edge_counts: np.ndarray
+    edge_names: tuple[str, ...]
+
+    @property
+    def frequency(self) -> np.ndarray:
+        """Hz."""
+        return self.forces.frequency
+
+    @property
+    def wavelength(self) -> np.ndarray:
+        """m, ``V / f``."""
+        return self.speed / self.forces.frequency
+
+    @property
+    def force_amplitude(self) -> np.ndarray:
+        """F_d (N), shape ``(n_p, n_w, n_f)``."""
+        return self.forces.amplitude() * self.roughness_amplitude
+
+    @property
+    def phase_lag_deg(self) -> np.ndarray:
+        """phi_d (deg), shape ``(n_p, n_w, n_f)``."""
+        return self.forces.phase_lag_deg()
+
+    @property
+    def growth_locomotive(self) -> np.ndarray:
+        """Sum of G over the wheels, shape ``(n_p, n_f)``."""
+        return self.growth.sum(axis=1)
+
+    @property
+    def growth_mean(self) -> np.ndarray:
+        """Wheel-summed G averaged over the wheel-1 positions, shape ``(n_f,)``."""
+        return self.growth_locomotive.mean(axis=0)
+
+    def dominant(self) -> tuple[float, float, float]:
+        """(wavelength m, frequency Hz, growth) at the maximum of :attr:`growth_mean`."""
+        i = int(np.argmax(self.growth_mean))
+        return float(self.wavelength[i]), float(self.frequency[i]), float(self.growth_mean[i])
+
+    def summary(self) -> dict:
+        """Plain-data summary (sweep tables, JSON output)."""
+        lam, f, g = self.dominant()
+        return {"case": self.case.name, "variant": self.case.contact.variant,
+                "speed_m_per_s": self.speed, "dominant_wavelength_m": lam,
+                "dominant_frequency_hz": f, "growth": g,
+                "growth_units": "1 per vehicle passage (wheel-summed, position-averaged)"}
+
+
+def compute_linear_growth(case: Case, frequency_hz=None, wheel1_positions=None,
+                          forces: ForceSpectrum | None = None) -> LinearGrowth:
+    """Run the linear growth model for *case* (defaults from ``case.analysis``)."""
+    from .wear.sinusoid import growth_rates
+
+    forces = forces or active_forces(case, frequency_hz, wheel1_positions)
+    speed = case.operation.speed
+    delta = case.analysis.roughness_amplitude
+    n_p, n_w, n_f = forces.transfer.shape
+    wavelength = np.broadcast_to(speed / forces.frequency, (n_p, n_w, n_f))
+    static = np.broadcast_to(np.asarray(case.vehicle.static_load)[None, :, None], (n_p, n_w, n_f))
+    fd = forces.amplitude() * delta
+    phi = forces.phase_lag_deg()
+    res = growth_rates(case.contact, case.vehicle.wheel_radius, wavelength, delta, static, fd,
+                       np.deg2rad(phi))
+    growth = np.asarray(res.growth_rate)
+    counts = np.asarray(res.counts)
+    return LinearGrowth(case=case, forces=forces, speed=speed, roughness_amplitude=delta,
+                        growth=growth, edge_counts=counts, edge_names=COUNT_NAMES)
+
+
+def write_linear_h5(result: LinearGrowth, path) -> None:
+    """Write *result* as a self-describing HDF5 file (kind ``"linear"``), atomically."""
+    from .io.h5 import atomic_h5, dataset, scale, write_case_attrs
+
+    with atomic_h5(path) as f:
+        write_case_attrs(f, result.case, "linear")
+        f.attrs["speed"] = result.speed
+        f.attrs["speed_units"] = "m/s"
+        f.attrs["roughness_amplitude"] = result.roughness_amplitude
+        f.attrs["roughness_amplitude_units"] = "m"
+        f.attrs["summary_json"] = json.dumps(result.summary())
+        fr = scale(f, "frequency", result.frequency, "Hz", "excitation frequency f = V / wavelength")
+        pos = scale(f, "position", result.forces.wheel1_positions, "m",
+                    "wheel-1 position measured from a sleeper")
+        pos.attrs["labels"] = json.dumps(list(result.forces.labels))
+        wh = scale(f, "wheel", np.arange(1, result.forces.n_wheels + 1), "1", "wheel number")
+        dataset(f, "wavelength", result.wavelength, "m", "corrugation wavelength V / f", dims=(fr,))
+        dims3 = (pos, wh, fr)
+        dataset(f, "force_transfer_real", result.forces.transfer.real, "N/m",
+                "real part of the active force per unit roughness H = F/r", dims=dims3)
+        dataset(f, "force_transfer_imag", result.forces.transfer.imag, "N/m",
+                "imaginary part of H (exp(+i omega t))", dims=dims3)
+        dataset(f, "force_amplitude", result.force_amplitude, "N",
+                "dynamic force amplitude F_d = |H| Delta", dims=dims3)
+        dataset(f, "phase_lag", result.phase_lag_deg, "deg",
+                "phi_d = -arg H, lag of the force peak behind the roughness trough", dims=dims3)
+        dataset(f, "growth_rate", result.growth, "1",
+                "G = (|R_n| - Delta)/Delta after one passage of the wheel (memo eq. 22)", dims=dims3)
+        dataset(f, "growth_rate_locomotive", result.growth_locomotive, "1",
+                "sum of G over the wheels of one vehicle passage", dims=(pos, fr))
+        dataset(f, "growth_rate_mean", result.growth_mean, "1",
+                "wheel-summed G averaged over the wheel-1 positions", dims=(fr,))
+        ec = dataset(f, "edge_counts", result.edge_counts, "1",
+                     "wear-kernel edge-regime step counts per evaluation")
+        ec.attrs["names"] = json.dumps(list(result.edge_names))
+
+
+def read_linear_h5(path):
+    """Read the curves of a linear result file: dict of arrays plus ``attrs``."""
+    from .io.h5 import open_result
+
+    with open_result(path, kind="linear") as f:
+        out = {k: f[k][()] for k in ("frequency", "wavelength", "position", "wheel",
+                                     "force_amplitude", "phase_lag", "growth_rate",
+                                     "growth_rate_locomotive", "growth_rate_mean")}
+        out["attrs"] = dict(f.attrs)
+    return out
