@@ -1,0 +1,252 @@
+"""Parameter sweeps over a base case, executed with Dask distributed.
+
+A sweep file (TOML)::
+
+    [sweep]
+    base = "../cases/class87-soft.toml"   # relative to the sweep file
+    kind = "linear"                        # or "evolution"
+    passes = 50                            # evolution only (default: the case's)
+
+    [grid]                                 # the Cartesian product of these overrides
+    "supports.pad_stiffness" = [70e6, 300e6, 1000e6]
+    "operation.speed_kmh" = [120.0, 180.0]
+
+    [[point]]                              # and/or an explicit list of points
+    set = ["contact.friction=0.4"]
+
+Each point is the base case with its overrides; its result is one HDF5 file
+``DIR/<point id>.h5`` (the id holds the index and a hash of the overrides, so editing the
+sweep never reuses a stale result). ``DIR/summary.csv`` lists every point with its status,
+dominant wavelength (m) and growth. A point whose file exists with the expected case
+fingerprint is skipped, so an interrupted sweep resumes where it stopped; a failed point is
+reported with its error and does not stop the others. A worker that dies is replaced by the
+Dask nanny and its point is retried (``retries``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import logging
+import tomllib
+from pathlib import Path
+
+from .case import load_case
+from .errors import InputError
+from .schema import parse_override
+
+KINDS = ("linear", "evolution")
+SUMMARY_FIELDS = ("point", "status", "overrides", "dominant_wavelength_m",
+                  "dominant_frequency_hz", "growth", "growth_units", "worker_pid", "seconds",
+                  "error")
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepPoint:
+    """One point: base case plus overrides, and where its result goes."""
+
+    index: int
+    overrides: tuple[str, ...]
+
+    @property
+    def point_id(self) -> str:
+        digest = hashlib.sha256(json.dumps(self.overrides).encode()).hexdigest()[:8]
+        return f"p{self.index:03d}-{digest}"
+
+
+@dataclasses.dataclass(frozen=True)
+class Sweep:
+    """A parsed sweep file."""
+
+    source: str
+    base: Path
+    kind: str
+    passes: int | None
+    points: tuple[SweepPoint, ...]
+
+
+def _fmt(value) -> str:
+    """TOML spelling of an override value."""
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(value)
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    """Read and validate a sweep file; every point's case is validated too."""
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text())
+    except FileNotFoundError:
+        raise InputError(f"{p}: sweep file not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{p}: not valid TOML ({exc})") from None
+    unknown = sorted(set(data) - {"sweep", "grid", "point"})
+    if unknown:
+        raise InputError(f"{p}: {unknown[0]}: unknown section (known: grid, point, sweep)")
+    head = data.get("sweep")
+    if not isinstance(head, dict):
+        raise InputError(f"{p}: sweep: missing section")
+    extra = sorted(set(head) - {"base", "kind", "passes"})
+    if extra:
+        raise InputError(f"{p}: sweep.{extra[0]}: unknown key (known: base, kind, passes)")
+    if not isinstance(head.get("base"), str):
+        raise InputError(f"{p}: sweep.base: missing (path of the base case file)")
+    base = (p.parent / head["base"]).resolve()
+    kind = head.get("kind", "linear")
+    if kind not in KINDS:
+        raise InputError(f"{p}: sweep.kind: must be one of {', '.join(KINDS)} (got {kind!r})")
+    passes = head.get("passes")
+    if passes is not None and (isinstance(passes, bool) or not isinstance(passes, int) or passes <= 0):
+        raise InputError(f"{p}: sweep.passes: must be a positive integer (got {passes!r})")
+
+    combos: list[tuple[str, ...]] = []
+    grid = data.get("grid", {})
+    if not isinstance(grid, dict):
+        raise InputError(f"{p}: grid: expected a table of key = [values]")
+    if grid:
+        keys = list(grid)
+        for k in keys:
+            if not isinstance(grid[k], list) or not grid[k]:
+                raise InputError(f"{p}: grid.{k}: expected a non-empty array of values")
+        for values in itertools.product(*(grid[k] for k in keys)):
+            combos.append(tuple(f"{k}={_fmt(v)}" for k, v in zip(keys, values)))
+    for i, entry in enumerate(data.get("point", [])):
+        if not isinstance(entry, dict) or set(entry) - {"set"} or not isinstance(entry.get("set", []), list):
+            raise InputError(f"{p}: point[{i}]: expected set = [\"key.path=value\", ...]")
+        combos.append(tuple(str(s) for s in entry.get("set", [])))
+    if not combos:
+        raise InputError(f"{p}: no points (give a [grid] table or [[point]] entries)")
+    points = tuple(SweepPoint(i, c) for i, c in enumerate(combos))
+    for pt in points:  # validate every point before anything runs
+        for ov in pt.overrides:
+            parse_override(ov)
+        try:
+            load_case(base, pt.overrides)
+        except InputError as exc:
+            raise InputError(f"{p}: point {pt.point_id} ({' '.join(pt.overrides)}): {exc}") from None
+    return Sweep(str(p), base, kind, passes, points)
+
+
+def point_is_done(path: Path, fingerprint: str) -> bool:
+    """True if *path* is a complete result of the case with *fingerprint*."""
+    import h5py
+
+    if not path.exists():
+        return False
+    try:
+        with h5py.File(path, "r") as f:
+            return f.attrs.get("case_fingerprint") == fingerprint and bool(f.attrs.get("complete", True))
+    except OSError:
+        return False
+
+
+def run_point(kind: str, base: str, overrides: tuple[str, ...], out: str,
+              passes: int | None = None) -> dict:
+    """Compute one sweep point and write its HDF5 file; returns its summary row.
+
+    Runs on a Dask worker: it must be importable and take plain arguments.
+    """
+    import os
+    import time
+
+    start = time.perf_counter()
+    case = load_case(base, overrides)
+    if kind == "linear":
+        from .linear import compute_linear_growth, write_linear_h5
+
+        result = compute_linear_growth(case)
+        write_linear_h5(result, out)
+        row = result.summary()
+    else:
+        from .evolution.api import run_evolution_point
+
+        row = run_evolution_point(case, out, passes=passes)
+    return row | {"worker_pid": os.getpid(), "seconds": round(time.perf_counter() - start, 3)}
+
+
+def _read_summary(path: Path) -> dict:
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        raw = f.attrs.get("summary_json")
+    return json.loads(raw) if raw else {}
+
+
+def run_sweep(sweep: Sweep, out_dir: str | Path, *, scheduler: str | None = None,
+              n_workers: int | None = None, retries: int = 2, log=print) -> list[dict]:
+    """Run every point not done yet; returns the summary rows (also in summary.csv).
+
+    *scheduler*: address of an existing Dask scheduler; default a local cluster with one
+    single-threaded worker process per core.
+    """
+    import os
+
+    from distributed import Client, LocalCluster, as_completed
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows: dict[str, dict] = {}
+    todo = []
+    for pt in sweep.points:
+        path = out / f"{pt.point_id}.h5"
+        fp = load_case(sweep.base, pt.overrides).fingerprint()
+        if point_is_done(path, fp):
+            rows[pt.point_id] = {"status": "skipped (done)", **_read_summary(path)}
+        else:
+            todo.append((pt, path))
+    log(f"sweep {sweep.source}: {len(sweep.points)} points, {len(rows)} done, {len(todo)} to run")
+    _write_summary(out, sweep, rows)
+    if not todo:
+        return [rows[p.point_id] | {"point": p.point_id} for p in sweep.points]
+
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=n_workers or min(len(todo), os.cpu_count() or 1),
+                               threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR)
+        client = Client(cluster)
+    else:
+        try:
+            client = Client(scheduler, timeout=10)
+        except (OSError, TimeoutError) as exc:
+            raise InputError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+    try:
+        futures = {}
+        for pt, path in todo:
+            fut = client.submit(run_point, sweep.kind, str(sweep.base), pt.overrides, str(path),
+                                sweep.passes, key=f"evolve-{pt.point_id}-{os.getpid()}",
+                                retries=retries, pure=False)
+            futures[fut] = pt
+        for fut in as_completed(futures):
+            pt = futures[fut]
+            try:
+                rows[pt.point_id] = {"status": "done", **fut.result()}
+                log(f"  {pt.point_id} done: {' '.join(pt.overrides)}")
+            except Exception as exc:  # a failed point is reported, the others go on
+                msg = f"{exc.__class__.__name__}: {exc}".splitlines()[0]
+                rows[pt.point_id] = {"status": "failed", "error": msg}
+                log(f"  {pt.point_id} FAILED: {msg}")
+            _write_summary(out, sweep, rows)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return [rows[p.point_id] | {"point": p.point_id} for p in sweep.points]
+
+
+def _write_summary(out: Path, sweep: Sweep, rows: dict) -> None:
+    from .commands.common import write_csv
+
+    table = []
+    for pt in sweep.points:
+        r = rows.get(pt.point_id, {"status": "pending"})
+        table.append([pt.point_id if k == "point" else
+                      " ".join(pt.overrides) if k == "overrides" else r.get(k, "")
+                      for k in SUMMARY_FIELDS])
+    write_csv(out / "summary.csv", list(SUMMARY_FIELDS), table,
+              comments=[f"sweep {sweep.source}; base {sweep.base}; kind {sweep.kind}"])
