@@ -202,9 +202,9 @@ class Evolution:
     path_step: float | None = field(None, unit="m", check="positive",
                                     doc="quasistatic wheel path step (default: cell_size)")
     curvature_filter: str = field(
-        "patch", choices=("patch", "patch2", "none"),
+        "patch2", choices=("patch2", "patch", "none"),
         doc="profile given to the wear kernel for the rail curvature: mean over the static "
-            "Hertz patch [X-a, X+a] (patch), that mean taken twice (patch2), or raw (none)")
+            "Hertz patch [X-a, X+a] taken twice (patch2), once (patch), or raw (none)")
 
 
 @dataclass(frozen=True)

@@ -115,5 +115,5 @@ def test_patch_mean_of_a_sine_is_the_sinc_factor():
     assert np.allclose(twice, sinc ** 2 * r, atol=2e-3 * 2e-6)
     # the filtered profile is what the default engine's kernel sees
     engine = build_engine(case, grid)
-    assert engine.curvature_profiles.mode == "patch"
-    assert np.array_equal(engine.curvature_profiles(r)[2], once)
+    assert engine.curvature_profiles.mode == "patch2"
+    assert np.array_equal(engine.curvature_profiles(r)[2], twice)

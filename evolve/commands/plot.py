@@ -71,7 +71,10 @@ def run(args) -> int:
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     level = np.where(np.isfinite(d["level"]), d["level"], np.nan)
-    mesh = ax.pcolormesh(d["passage"], d["centre"] * 1e3, level.T, shading="nearest")
+    top = np.nanmax(level) if np.isfinite(level).any() else 0.0
+    # 60 dB of range: round-off levels of empty bands (~ -200 dB) would hide the rest
+    mesh = ax.pcolormesh(d["passage"], d["centre"] * 1e3, level.T, shading="nearest",
+                         vmin=top - 60.0, vmax=top)
     ax.set_yscale("log")
     ax.set_xlabel("passages")
     ax.set_ylabel("wavelength (mm)")

@@ -26,13 +26,14 @@ Engines
 Curvature filter (``evolution.curvature_filter``)
 -------------------------------------------------
 The kernel takes the rail curvature ``d2r/dX2`` from the profile it is given. With the raw
-profile (``none``) the point curvature of wavelengths shorter than the patch feeds back
-into the wear and the cell-scale roughness grows without bound (the non-Hertzian step
-counts rise). ``patch`` (default) gives the kernel the profile averaged over the static
-Hertz patch ``[X - a, X + a]`` of the wheel, the time-domain contact filter, i.e. the
-patch-mean curvature; ``patch2`` takes that mean twice (a triangular weight over
-``[X - 2a, X + 2a]``), which also damps the filter's side lobes. The wear is deposited on
-the raw grid either way.
+profile (``none``) the point curvature ``A k^2`` of wavelengths shorter than the patch feeds
+back into the wear and the cell-scale roughness grows without bound (the non-Hertzian step
+counts rise). ``patch`` gives the kernel the profile averaged over the static Hertz patch
+``[X - a, X + a]`` of the wheel (the time-domain contact filter), i.e. the patch-mean
+curvature; its side lobes still pass a curvature ``~ A k / a`` that grows with k, and the
+cell-scale roughness still grows. ``patch2`` (default) takes that mean twice (a triangular
+weight over ``[X - 2a, X + 2a]``), which bounds the curvature of short wavelengths by
+``~ A / a^2``. The wear is deposited on the raw grid either way.
 """
 
 from __future__ import annotations
