@@ -85,29 +85,43 @@ def test_conservation_against_quadrature(variant):
     assert res.wear.sum() * dx == pytest.approx(expected, rel=1e-10)
 
 
-def test_cell_deposit_equals_overlap_integral():
-    """One step: each cell gets the integral of the density over its overlap."""
+@pytest.mark.parametrize("dl", [0.74e-3, 0.5e-3])   # 2 cells (aligned branch) and not
+def test_cell_deposit_equals_swept_overlap_integral(dl):
+    """One step: cell j gets (1/dx) int_{-dl/2}^{dl/2} ds int_cell density(X - X_w - s) dX
+    (the frozen patch swept over the step), for one step of a two-step path."""
     c = contact(slip_boundary="carter")
     x0, dx, n = -0.01, 0.37e-3, 60
-    r = np.zeros(n)
-    xw = np.array([0.0011, 0.0011 + 1e-4])
-    force = np.array([1.1e5, 1.1e5])
-    res = passage_wear(c, RW, r, x0, dx, xw[:1], force[:1])
+    f = 1.1e5
+    xw = np.array([0.0011, 0.0011 + dl])
+    res = passage_wear(c, RW, np.zeros(n), x0, dx, xw, np.full(2, f))
+    both = res.wear
     edges = x0 + np.arange(n + 1) * dx
-    a = c2.half_length(1.1e5, 1 / RW, c.half_width, c.plane_strain_modulus)
-    xb = c2.slip_boundary(a, c2.stick_half_width(1.1e5, c.traction, c.friction), "carter")
-    expected = np.zeros(n)
-    for j in range(n):
-        lo, hi = max(-a, edges[j] - xw[0]), min(xb, edges[j + 1] - xw[0])
-        if hi > lo:
-            dens = lambda x: c2.wear_density(x, 1.0, 1.1e5, 0, 1 / RW, 0, c.traction,
-                                             c.friction, c.half_width, c.plane_strain_modulus,
-                                             c.wear_coefficient, c.rail_density, "carter",
-                                             "memo")
-            # dl defaults to dx for a single step
-            expected[j] = quad(dens, lo, hi, epsabs=0, epsrel=1e-13)[0]
-    assert np.count_nonzero(expected) >= 5
-    assert res.wear == pytest.approx(expected, rel=1e-9, abs=1e-30)
+    ep = c.plane_strain_modulus
+    a = c2.half_length(f, 1 / RW, c.half_width, ep)
+    xb = c2.slip_boundary(a, c2.stick_half_width(f, c.traction, c.friction), "carter")
+
+    def dens(x):
+        return c2.wear_density(x, 1.0, f, 0, 1 / RW, 0, c.traction, c.friction, c.half_width,
+                               ep, c.wear_coefficient, c.rail_density, "carter", "memo")
+
+    def cell(j, xk, s):
+        lo, hi = max(-a, edges[j] - xk - s), min(xb, edges[j + 1] - xk - s)
+        return quad(dens, lo, hi, epsabs=0, epsrel=1e-12)[0] if hi > lo else 0.0
+
+    touched = [j for j in range(n) if edges[j + 1] > xw[0] - dl / 2 - a
+               and edges[j] < xw[1] + dl / 2 + xb]
+    assert len(touched) >= 8
+    assert np.all(both[[j for j in range(n) if j not in touched]] == 0.0)
+    picks = [touched[0], touched[1], touched[len(touched) // 2], touched[-2], touched[-1]]
+    expected = np.zeros(len(picks))
+    for i, j in enumerate(picks):
+        for xk in xw:
+            kinks = [v for v in (edges[j] - xk + a, edges[j + 1] - xk + a, edges[j] - xk - xb,
+                                 edges[j + 1] - xk - xb) if -dl / 2 < v < dl / 2]
+            expected[i] += quad(lambda s: cell(j, xk, s), -dl / 2, dl / 2, epsabs=0,
+                                epsrel=1e-10, points=kinks or None)[0] / dx
+    both = both[picks]
+    assert both == pytest.approx(expected, rel=1e-8)
 
 
 @pytest.mark.parametrize("boundary", ["memo", "carter", "foundation"])

@@ -2,10 +2,12 @@
 
 :func:`deposit_passage` adds the wear depth of one wheel passage to an array of rail
 cells. It evaluates the contact mechanics of :mod:`evolve.contact2d` (memo section 3) at
-each wheel step and deposits the wear density conservatively: the density is integrated
-analytically over each cell's overlap with the slip zone, so the sum of the deposits times
-the cell size equals the integral of the density over the slip zone and the path, and the
-result does not depend on how the step size compares with the cell size.
+each wheel step and deposits the wear density conservatively: with the patch state frozen
+over the step, the density is integrated analytically over each cell and over the step
+(the slip zone sweeping ``dl``), so the sum of the deposits times the cell size equals
+``sum_k dl int density dx`` to round-off, and the profile carries no step-to-cell
+sampling noise (point sampling, or depositing each step at its centre, leaves a ripple of
+the step/cell beat that the curvature stencil would amplify pass after pass).
 
 Grid and stencils
 -----------------
@@ -50,7 +52,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 #: Indices of the counts array filled by :func:`deposit_passage`.
 COUNT_STEPS = 0
@@ -100,35 +102,95 @@ def _f(x, a, xif, a0, a1, a2):
 
 
 @njit(cache=True, inline="always")
-def _antiderivative(x, a, xif, a0, a1, a2):
-    """``int_0^x f`` (N m) with ``int sqrt(1 - s^2/a^2) ds = (x sqrt(..) + a asin(x/a))/2``."""
+def _antiderivatives(x, a, xif, a0, a1, a2):
+    """First and second antiderivatives of ``f`` at ``|x| <= a``: ``(F1, F2)``, with
+    ``int sqrt(1 - s^2/a^2) ds = (x sqrt(1-t^2) + a asin t)/2`` and its integral
+    ``(a x asin t + a^2 sqrt(1-t^2) - (a^2/3)(1-t^2)^(3/2))/2``, ``t = x/a``."""
     t = x / a
     if t > 1.0:
         t = 1.0
     elif t < -1.0:
         t = -1.0
-    ell = 0.5 * a * (t * math.sqrt(1.0 - t * t) + math.asin(t))
-    return xif * ell + x * (a0 + x * (0.5 * a1 + x * (a2 / 3.0)))
+    c = math.sqrt(1.0 - t * t)
+    asn = math.asin(t)
+    e1 = 0.5 * a * (t * c + asn)
+    e2 = 0.5 * a * a * (t * asn + c - c * c * c / 3.0)
+    f1 = xif * e1 + x * (a0 + x * (0.5 * a1 + x * (a2 / 3.0)))
+    f2 = xif * e2 + x * x * (0.5 * a0 + x * (a1 / 6.0 + x * (a2 / 12.0)))
+    return f1, f2
+
+
+@njit(cache=True, inline="always")
+def _swept(y, lo, hi, f1_lo, f2_lo, f1_hi, f2_hi, a, xif, a0, a1, a2):
+    """``int_-inf^y int_-inf^u g`` for ``g = f`` on [lo, hi], 0 elsewhere (N m^2)."""
+    if y <= lo:
+        return 0.0
+    if y >= hi:
+        return f2_hi - f2_lo - f1_lo * (hi - lo) + (f1_hi - f1_lo) * (y - hi)
+    f1, f2 = _antiderivatives(y, a, xif, a0, a1, a2)
+    return f2 - f2_lo - f1_lo * (y - lo)
+
+
+@njit(cache=True, inline="always")
+def _add(out, j, value, periodic):
+    n = out.shape[0]
+    if periodic:
+        out[j % n] += value
+    elif 0 <= j < n:
+        out[j] += value
 
 
 @njit(cache=True)
-def _deposit_interval(lo, hi, sign, xw, a, xif, a0, a1, a2, scale, x0, dx, periodic, out):
-    """Add ``sign * scale * int f`` over patch interval [lo, hi] to the cells it overlaps."""
-    n = out.shape[0]
-    if hi <= lo:
+def _deposit_interval(lo, hi, sign, xw, dl, a, xif, a0, a1, a2, scale, x0, dx, periodic,
+                      out):
+    """Add ``sign * scale * f`` on the patch interval [lo, hi], swept over the step.
+
+    The patch state is frozen over the step and its centre sweeps ``[xw - dl/2, xw + dl/2]``;
+    cell ``j`` (right edge ``z_j`` relative to ``xw``) receives
+    ``scale * [H(z_j) - H(z_(j-1))]``, ``H(z) = S(z + dl/2) - S(z - dl/2)``, with ``S`` the
+    second antiderivative of ``f`` restricted to [lo, hi] (:func:`_swept`): the exact
+    integral over the step and the cell, so the deposits telescope to ``dl int f``.
+    When ``dl/2`` is a whole number ``m`` of cells, ``z_j +- dl/2`` are cell edges too and
+    each ``S`` is evaluated once: cell ``i``'s increment ``T_i = S(z_i) - S(z_(i-1))`` goes
+    to cell ``i - m`` and is taken from cell ``i + m``.
+    """
+    if not hi > lo:
         return
+    f1_lo, f2_lo = _antiderivatives(lo, a, xif, a0, a1, a2)
+    f1_hi, f2_hi = _antiderivatives(hi, a, xif, a0, a1, a2)
+    half = 0.5 * dl
+    ratio = half / dx
+    m = int(ratio + 0.5)
     j = math.floor((xw + lo - x0) / dx)
-    p_prev = _antiderivative(lo, a, xif, a0, a1, a2)
+    if m >= 1 and abs(ratio - m) < 1e-9 * ratio:
+        s_prev = 0.0                         # S at the left edge of cell j (<= lo)
+        while True:
+            z = x0 + (j + 1) * dx - xw
+            if z - dx >= hi:                 # from here on T_i = dx * int f: net +T on
+                t = (f1_hi - f1_lo) * dx     # cells j - m .. j + m - 1
+                for c in range(j - m, j + m):
+                    _add(out, c, sign * scale * t, periodic)
+                break
+            s = _swept(z, lo, hi, f1_lo, f2_lo, f1_hi, f2_hi, a, xif, a0, a1, a2)
+            t = s - s_prev
+            s_prev = s
+            _add(out, j - m, sign * scale * t, periodic)
+            _add(out, j + m, -sign * scale * t, periodic)
+            j += 1
+        return
+    j = math.floor((xw - half + lo - x0) / dx)
+    h_prev = 0.0
     while True:
-        edge = x0 + (j + 1) * dx - xw      # right edge of cell j in patch coordinates
-        last = edge >= hi
-        xr = hi if last else edge
-        p_next = _antiderivative(xr, a, xif, a0, a1, a2)
-        if periodic:
-            out[j % n] += sign * scale * (p_next - p_prev)
-        elif 0 <= j < n:
-            out[j] += sign * scale * (p_next - p_prev)
-        p_prev = p_next
+        z = x0 + (j + 1) * dx - xw
+        last = z >= hi + half
+        if last:
+            h_next = (f1_hi - f1_lo) * dl
+        else:
+            h_next = (_swept(z + half, lo, hi, f1_lo, f2_lo, f1_hi, f2_hi, a, xif, a0, a1, a2)
+                      - _swept(z - half, lo, hi, f1_lo, f2_lo, f1_hi, f2_hi, a, xif, a0, a1,
+                               a2))
+        _add(out, j, sign * scale * (h_next - h_prev), periodic)
+        h_prev = h_next
         if last:
             break
         j += 1
@@ -174,38 +236,47 @@ def _step_wear(xw, force, dforce, kappa, dkappa, kr_lead, kr_trail, dl, traction
     a0 = sigma * c0 * force * dforce
     a1 = -c0 * g * force * kappa
     a2 = -sigma * c0 * 0.5 * g * (dforce * kappa + force * dkappa)
-    # depth per cell = dl/dx * (K/rho) mu/(pi a b) * int |f| dx
-    scale = wear_factor * friction / (math.pi * a * half_width) * dl / dx
-    # sign pieces of f over [lo, hi]
-    h = (hi - lo) / _N_SAMPLES
+    # depth per cell = (K/rho) mu/(pi a b) / dx * int over step and cell of |f|
+    scale = wear_factor * friction / (math.pi * a * half_width) / dx
+    # f >= its quadratic part (the ellipse term is >= 0): if that is positive over
+    # [lo, hi] there is no reversal and f needs no sampling
+    qmin = min(a0 + lo * (a1 + lo * a2), a0 + hi * (a1 + hi * a2))
+    if a2 > 0.0:
+        xv = -a1 / (2.0 * a2)
+        if lo < xv < hi:
+            qmin = min(qmin, a0 + xv * (a1 + xv * a2))
     start = lo
-    f_prev = _f(lo, a, xif, a0, a1, a2)
-    sgn = 1.0 if f_prev >= 0.0 else -1.0
+    sgn = 1.0
     reversed_slip = False
-    for i in range(1, _N_SAMPLES + 1):
-        xr = hi if i == _N_SAMPLES else lo + i * h
-        f_r = _f(xr, a, xif, a0, a1, a2)
-        s_r = 1.0 if f_r >= 0.0 else -1.0
-        if s_r != sgn:
-            # bisection for the root in [xl, xr]
-            xl = lo + (i - 1) * h
-            fl = f_prev
-            xh = xr
-            for _ in range(_N_BISECT):
-                xm = 0.5 * (xl + xh)
-                fm = _f(xm, a, xif, a0, a1, a2)
-                if (fm >= 0.0) == (fl >= 0.0):
-                    xl, fl = xm, fm
-                else:
-                    xh = xm
-            root = 0.5 * (xl + xh)
-            _deposit_interval(start, root, sgn, xw, a, xif, a0, a1, a2, scale, x0, dx,
-                              periodic, out)
-            start = root
-            sgn = s_r
-            reversed_slip = True
-        f_prev = f_r
-    _deposit_interval(start, hi, sgn, xw, a, xif, a0, a1, a2, scale, x0, dx, periodic, out)
+    if qmin <= 0.0:
+        # sign pieces of f over [lo, hi]: samples, then bisection for each sign change
+        h = (hi - lo) / _N_SAMPLES
+        f_prev = _f(lo, a, xif, a0, a1, a2)
+        sgn = 1.0 if f_prev >= 0.0 else -1.0
+        for i in range(1, _N_SAMPLES + 1):
+            xr = hi if i == _N_SAMPLES else lo + i * h
+            f_r = _f(xr, a, xif, a0, a1, a2)
+            s_r = 1.0 if f_r >= 0.0 else -1.0
+            if s_r != sgn:
+                xl = lo + (i - 1) * h
+                fl = f_prev
+                xh = xr
+                for _ in range(_N_BISECT):
+                    xm = 0.5 * (xl + xh)
+                    fm = _f(xm, a, xif, a0, a1, a2)
+                    if (fm >= 0.0) == (fl >= 0.0):
+                        xl, fl = xm, fm
+                    else:
+                        xh = xm
+                root = 0.5 * (xl + xh)
+                _deposit_interval(start, root, sgn, xw, dl, a, xif, a0, a1, a2, scale, x0,
+                                  dx, periodic, out)
+                start = root
+                sgn = s_r
+                reversed_slip = True
+            f_prev = f_r
+    _deposit_interval(start, hi, sgn, xw, dl, a, xif, a0, a1, a2, scale, x0, dx, periodic,
+                      out)
     if reversed_slip:
         counts[COUNT_SLIP_REVERSAL] += 1
 
@@ -283,3 +354,73 @@ def deposit_passage(r, x0, dx, periodic, xw, force, dl, traction, friction, e_pr
                    x0, dx, periodic, out, counts)
         kr_prev = kr
         kr = kr_next
+
+
+# -- periodic sinusoid passage (memo section 4.1); driven by evolve.wear.sinusoid ---------
+# Kept in this file so that numba's on-disk cache of these callers is invalidated together
+# with the kernel they inline.
+
+@njit(cache=True)
+def sinusoid_wear(wavelength, amplitude, static_force, force_amplitude, phase, n_steps,
+                  n_cells, traction, friction, e_prime, half_width, wheel_radius,
+                  wear_factor, slip_code, transient_code, wear, counts):
+    """Wear (m per cell) of one passage over one period of ``r = Delta sin(kX)``."""
+    k = 2.0 * math.pi / wavelength
+    dx = wavelength / n_cells
+    dl = wavelength / n_steps
+    r = np.empty(n_cells)
+    for j in range(n_cells):
+        r[j] = amplitude * math.sin(k * (j + 0.5) * dx)
+    xw = np.empty(n_steps)
+    force = np.empty(n_steps)
+    for q in range(n_steps):
+        xw[q] = (q + 0.5) * dl
+        force[q] = static_force + force_amplitude * math.sin(k * xw[q] - phase)
+    deposit_passage(r, 0.0, dx, True, xw, force, dl, traction, friction, e_prime,
+                    half_width, wheel_radius, wear_factor, slip_code, transient_code, wear,
+                    counts)
+
+
+@njit(cache=True)
+def harmonic(wear, wavelength, period):
+    """Complex component of the cell means ``wear`` at ``2 pi/wavelength`` (m), over one
+    periodic domain of length ``period`` (an integer number of wavelengths)."""
+    n = wear.shape[0]
+    dx = period / n
+    k = 2.0 * math.pi / wavelength
+    re = 0.0
+    im = 0.0
+    for j in range(n):
+        ph = k * (j + 0.5) * dx
+        re += wear[j] * math.cos(ph)
+        im -= wear[j] * math.sin(ph)
+    u = 0.5 * k * dx
+    filt = math.sin(u) / u if u > 0.0 else 1.0
+    return complex(re, im) * (2.0 / n) / filt
+
+
+@njit(cache=True, inline="always")
+def growth_rate(harmonic, amplitude):
+    """G of eq. 22 from the wear harmonic D and the amplitude Delta (see module notes)."""
+    rn = abs(complex(harmonic.real, harmonic.imag - amplitude))
+    d2 = harmonic.real ** 2 + harmonic.imag ** 2
+    return (d2 - 2.0 * amplitude * harmonic.imag) / (amplitude * (rn + amplitude))
+
+
+@njit(cache=True, parallel=True)
+def growth_batch(wavelength, amplitude, static_force, force_amplitude, phase, n_steps,
+                 n_cells, traction, friction, e_prime, half_width, wheel_radius,
+                 wear_factor, slip_code, transient_code, growth, mean_wear, harmonic_out,
+                 counts):
+    """Batched :func:`sinusoid_wear` + :func:`harmonic` + :func:`growth_rate` over items
+    (arrays of equal length), in parallel; ``counts`` has one row per item."""
+    for i in prange(wavelength.shape[0]):
+        wear = np.zeros(n_cells[i])
+        sinusoid_wear(wavelength[i], amplitude[i], static_force[i], force_amplitude[i],
+                      phase[i], n_steps[i], n_cells[i], traction, friction, e_prime,
+                      half_width, wheel_radius, wear_factor, slip_code, transient_code,
+                      wear, counts[i])
+        h = harmonic(wear, wavelength[i], wavelength[i])
+        harmonic_out[i] = h
+        growth[i] = growth_rate(h, amplitude[i])
+        mean_wear[i] = wear.mean()

@@ -10,7 +10,8 @@ Away from the start and end of a long sinusoidal section, the wear of one passag
 periodic with period lambda: it depends on ``X_w`` only through the phase ``k X_w``. So the
 passage is computed on a periodic domain of one wavelength with the wheel passing it once,
 each wheel step depositing into the wrapped cells
-(:func:`evolve.wear.kernel.deposit_passage` with ``periodic=True``). This is the interior
+(:func:`evolve.wear.kernel.deposit_passage` with ``periodic=True``; batched and
+parallel in :func:`evolve.wear.kernel.growth_batch`). This is the interior
 of an infinitely long pass: no start/end transients to cut away, and the Fourier
 component at lambda is taken over the whole domain, an integer number of wavelengths.
 
@@ -24,110 +25,38 @@ divided by ``sinc(k dx/2)`` (the cell-mean filter), exact for the harmonic itsel
 written so that the small difference is not lost to round-off. ``G > 0``: the corrugation
 grows (wear deepens the troughs, ``X = lambda/4``).
 
-Because the path integral is periodic and smooth in ``X_w`` and the deposition is exact per
-cell, G converges fast in the number of steps and cells; the defaults
-(``STEPS_PER_WAVELENGTH``, ``CELLS_PER_WAVELENGTH``) are checked in the tests against a
-reference four times finer in both.
+Resolution is set per wavelength, not per metre: the deposition is exact per cell and the
+path integral of a periodic function is summed with the midpoint rule, so what remains are
+the second-order stencil errors, relative ``(k dx)^2/12`` in the rail curvature and
+``(k dl)^2/6`` in ``dF/dl`` and ``d(1/R)/dl``. With the defaults (``STEPS_PER_WAVELENGTH``,
+``CELLS_PER_WAVELENGTH``) G is within about 0.1 % of a reference 16 times finer (tests);
+with ``dl <= 0.3 mm`` and ``lambda >= 25 mm`` (>= 83 steps per wavelength) likewise.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
-
 from ..errors import InputError
 from . import EdgeCounts, check_edge_regimes, kernel, variant_codes
 
 #: Default wheel steps per wavelength (see the module notes and the convergence tests).
 STEPS_PER_WAVELENGTH = 96
 #: Default rail cells per wavelength.
-CELLS_PER_WAVELENGTH = 128
-#: The default path step is also at most this (m), whatever the wavelength.
-MAX_STEP = 0.3e-3
-
-
-@njit(cache=True)
-def _sinusoid_wear(wavelength, amplitude, static_force, force_amplitude, phase, n_steps,
-                   n_cells, traction, friction, e_prime, half_width, wheel_radius,
-                   wear_factor, slip_code, transient_code, wear, counts):
-    """Wear (m per cell) of one passage over one period of ``r = Delta sin(kX)``."""
-    k = 2.0 * math.pi / wavelength
-    dx = wavelength / n_cells
-    dl = wavelength / n_steps
-    r = np.empty(n_cells)
-    for j in range(n_cells):
-        r[j] = amplitude * math.sin(k * (j + 0.5) * dx)
-    xw = np.empty(n_steps)
-    force = np.empty(n_steps)
-    for q in range(n_steps):
-        xw[q] = (q + 0.5) * dl
-        force[q] = static_force + force_amplitude * math.sin(k * xw[q] - phase)
-    kernel.deposit_passage(r, 0.0, dx, True, xw, force, dl, traction, friction, e_prime,
-                           half_width, wheel_radius, wear_factor, slip_code, transient_code,
-                           wear, counts)
-
-
-@njit(cache=True)
-def _harmonic(wear, wavelength, period):
-    """Complex component of the cell means ``wear`` at ``2 pi/wavelength`` (m), over one
-    periodic domain of length ``period`` (an integer number of wavelengths)."""
-    n = wear.shape[0]
-    dx = period / n
-    k = 2.0 * math.pi / wavelength
-    re = 0.0
-    im = 0.0
-    for j in range(n):
-        ph = k * (j + 0.5) * dx
-        re += wear[j] * math.cos(ph)
-        im -= wear[j] * math.sin(ph)
-    u = 0.5 * k * dx
-    filt = math.sin(u) / u if u > 0.0 else 1.0
-    return complex(re, im) * (2.0 / n) / filt
-
-
-@njit(cache=True, inline="always")
-def _growth(harmonic, amplitude):
-    """G of eq. 22 from the wear harmonic D and the amplitude Delta (see module notes)."""
-    rn = abs(complex(harmonic.real, harmonic.imag - amplitude))
-    d2 = harmonic.real ** 2 + harmonic.imag ** 2
-    return (d2 - 2.0 * amplitude * harmonic.imag) / (amplitude * (rn + amplitude))
-
-
-@njit(cache=True, parallel=True)
-def _growth_batch(wavelength, amplitude, static_force, force_amplitude, phase, n_steps,
-                  n_cells, traction, friction, e_prime, half_width, wheel_radius,
-                  wear_factor, slip_code, transient_code, growth, mean_wear, harmonic,
-                  counts):
-    for i in prange(wavelength.shape[0]):
-        wear = np.zeros(n_cells[i])
-        _sinusoid_wear(wavelength[i], amplitude[i], static_force[i], force_amplitude[i],
-                       phase[i], n_steps[i], n_cells[i], traction, friction, e_prime,
-                       half_width, wheel_radius, wear_factor, slip_code, transient_code,
-                       wear, counts[i])
-        h = _harmonic(wear, wavelength[i], wavelength[i])
-        harmonic[i] = h
-        growth[i] = _growth(h, amplitude[i])
-        mean_wear[i] = wear.mean()
+CELLS_PER_WAVELENGTH = 192
 
 
 def resolution(wavelength, steps_per_wavelength=None, cells_per_wavelength=None):
-    """Steps and cells per wavelength used for *wavelength* (m) (integer arrays).
+    """Steps and cells per wavelength (int64 arrays of ``wavelength``'s shape).
 
-    Steps: ``steps_per_wavelength`` (default :data:`STEPS_PER_WAVELENGTH`, and at least
-    ``lambda / MAX_STEP`` so that the step never exceeds 0.3 mm); cells: default
-    :data:`CELLS_PER_WAVELENGTH`.
+    Defaults :data:`STEPS_PER_WAVELENGTH` and :data:`CELLS_PER_WAVELENGTH`.
     """
     wl = np.asarray(wavelength, dtype=float)
-    if steps_per_wavelength is None:
-        steps = np.maximum(STEPS_PER_WAVELENGTH, np.ceil(wl / MAX_STEP - 1e-9)).astype(np.int64)
-    else:
-        steps = np.full(wl.shape, int(steps_per_wavelength), dtype=np.int64)
+    steps = np.full(wl.shape, int(steps_per_wavelength or STEPS_PER_WAVELENGTH), dtype=np.int64)
     cells = np.full(wl.shape, int(cells_per_wavelength or CELLS_PER_WAVELENGTH), dtype=np.int64)
-    if np.any(steps < 4) or np.any(cells < 4):
-        raise InputError("steps/cells per wavelength: must be >= 4")
+    if np.any(steps < 8) or np.any(cells < 8):
+        raise InputError("steps/cells per wavelength: must be >= 8")
     return steps, cells
 
 
@@ -214,7 +143,7 @@ def growth_rates(contact, wheel_radius: float, wavelength, amplitude, static_for
     harm = np.empty(n, dtype=complex)
     counts = np.zeros((n, kernel.N_COUNTS), dtype=np.int64)
     if n:
-        _growth_batch(*flat, steps, cells, q, contact.friction, contact.plane_strain_modulus,
+        kernel.growth_batch(*flat, steps, cells, q, contact.friction, contact.plane_strain_modulus,
                       contact.half_width, float(wheel_radius),
                       contact.wear_coefficient / contact.rail_density, slip_code,
                       transient_code, growth, mean, harm, counts)
@@ -291,17 +220,17 @@ def sinusoid_passage(contact, wheel_radius: float, wavelength: float, amplitude:
     slip_code, transient_code = variant_codes(contact)
     wear = np.zeros(cells)
     counts = np.zeros(kernel.N_COUNTS, dtype=np.int64)
-    _sinusoid_wear(wl, amp, fs, fd, ph, steps, cells, q, contact.friction,
+    kernel.sinusoid_wear(wl, amp, fs, fd, ph, steps, cells, q, contact.friction,
                    contact.plane_strain_modulus, contact.half_width, float(wheel_radius),
                    contact.wear_coefficient / contact.rail_density, slip_code, transient_code,
                    wear, counts)
     ec = EdgeCounts.from_array(counts)
     check_edge_regimes(contact, ec, "sinusoid passage")
-    harm = complex(_harmonic(wear, wl, wl))
+    harm = complex(kernel.harmonic(wear, wl, wl))
     nw = int(wavelengths)
     x = (np.arange(cells * nw) + 0.5) * (wl / cells)
     return SinusoidWear(x=x, profile=amp * np.sin(2 * np.pi / wl * x), wear=np.tile(wear, nw),
-                        growth_rate=float(_growth(harm, amp)), mean_wear=float(wear.mean()),
+                        growth_rate=float(kernel.growth_rate(harm, amp)), mean_wear=float(wear.mean()),
                         wear_harmonic=harm, counts=ec, variant=contact.variant, wavelength=wl,
                         amplitude=amp, static_force=fs, force_amplitude=fd, phase=ph,
                         steps_per_wavelength=steps, cells_per_wavelength=cells)
