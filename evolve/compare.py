@@ -1,0 +1,167 @@
+"""Growth per wavelength band: a time-domain evolution run beside the linear model.
+
+The run records, per 1/3-octave band (centre wavelength ``lambda_c``), the least-squares
+slope of the band level over its snapshots, in dB per simulated passage. The linear model
+gives the amplitude growth ``G(lambda)`` per vehicle passage, wheel-summed and averaged over
+the wheel-1 positions (:attr:`evolve.linear.LinearGrowth.growth_mean`). One simulated
+passage stands for ``wear_scale`` real ones, so the linear prediction of the band slope is
+
+    ``L(lambda_c) = sum_traffic share * mean_{lambda in band} 20 log10(1 + wear_scale G)``
+
+the mean being over the linear model's frequency grid (uniform in wavenumber) inside the
+band ``[lambda_c 2^(-1/6), lambda_c 2^(1/6)]``. That is the slope of the band level of a
+roughness whose spectrum is flat within the band; bands the linear grid does not cover get
+NaN. Agreement: Pearson correlation over the bands both cover, the sign agreement, and the
+ratio run / linear at the band where the linear growth is largest.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError
+
+_PHYSICS = ("rail", "supports", "vehicle", "hertz", "contact", "operation")
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Result of :func:`compare_run` (per band arrays share one shape)."""
+
+    band_centre: np.ndarray        #: m
+    run_growth: np.ndarray         #: dB per simulated passage
+    linear_growth: np.ndarray      #: dB per simulated passage (NaN: band not covered)
+    wear_scale: float
+    passages_done: int
+    speeds: tuple[float, ...]      #: m/s, traffic entries
+    shares: tuple[float, ...]
+
+    @property
+    def common(self) -> np.ndarray:
+        return np.isfinite(self.run_growth) & np.isfinite(self.linear_growth)
+
+    def metrics(self) -> dict:
+        """Agreement figures (JSON-serialisable)."""
+        ok = self.common
+        n = int(ok.sum())
+        out = {"bands_compared": n, "passages_done": self.passages_done,
+               "wear_scale": self.wear_scale}
+        if n < 2:
+            out.update(correlation=None, sign_agreement=None, linear_peak_wavelength_m=None,
+                       run_peak_wavelength_m=None, ratio_at_linear_peak=None)
+            return out
+        r, lin, lam = self.run_growth[ok], self.linear_growth[ok], self.band_centre[ok]
+        corr = float(np.corrcoef(r, lin)[0, 1]) if np.std(r) > 0 and np.std(lin) > 0 else None
+        i_lin, i_run = int(np.argmax(lin)), int(np.argmax(r))
+        out.update(
+            correlation=corr,
+            sign_agreement=float(np.mean(np.sign(r) == np.sign(lin))),
+            linear_peak_wavelength_m=float(lam[i_lin]),
+            run_peak_wavelength_m=float(lam[i_run]),
+            linear_peak_db_per_passage=float(lin[i_lin]),
+            run_at_linear_peak_db_per_passage=float(r[i_lin]),
+            ratio_at_linear_peak=float(r[i_lin] / lin[i_lin]) if lin[i_lin] != 0 else None,
+        )
+        return out
+
+    def to_json(self) -> str:
+        bands = [{"band_centre_m": float(c), "run_db_per_passage": _num(a),
+                  "linear_db_per_passage": _num(b)}
+                 for c, a, b in zip(self.band_centre, self.run_growth, self.linear_growth)]
+        return json.dumps({"metrics": self.metrics(), "bands": bands}, indent=2)
+
+
+def _num(v):
+    return float(v) if np.isfinite(v) else None
+
+
+def band_average_db(wavelength, growth, band_centre, wear_scale: float = 1.0) -> np.ndarray:
+    """Mean of ``20 log10(1 + wear_scale G)`` over each 1/3-octave band (NaN if empty)."""
+    lam = np.asarray(wavelength, dtype=float)
+    db = 20 * np.log10(np.maximum(1 + wear_scale * np.asarray(growth, dtype=float), 1e-300))
+    out = np.full(len(band_centre), np.nan)
+    for j, c in enumerate(band_centre):
+        sel = (lam >= c * 2 ** (-1 / 6)) & (lam < c * 2 ** (1 / 6))
+        # a band counts only when the grid spans it, not when it grazes an edge
+        if sel.sum() >= 3 and lam[sel].max() / lam[sel].min() > 2 ** (1 / 3) * 0.9:
+            out[j] = db[sel].mean()
+    return out
+
+
+def _same_physics(run_case, linear_attrs, where: str) -> None:
+    theirs = json.loads(linear_attrs["case_json"])
+    mine = run_case.to_dict()
+    for key in _PHYSICS:
+        if theirs.get(key) != mine.get(key):
+            raise InputError(f"--linear {where}: its case differs from the run's in [{key}]")
+    if theirs["analysis"]["roughness_amplitude"] != mine["analysis"]["roughness_amplitude"]:
+        raise InputError(f"--linear {where}: its analysis.roughness_amplitude differs from the run's")
+
+
+def compare_run(run_path, linear_path=None) -> Comparison:
+    """Compare the band growth of evolution run *run_path* with the linear model.
+
+    The linear model is computed for each traffic entry of the run's case (speed and
+    traction), unless *linear_path* (an ``evolve linear`` file of the same case) is given;
+    that is only possible for a run with one traffic condition.
+    """
+    import dataclasses
+
+    import h5py
+
+    from .evolution.runfile import open_run
+    from .evolution.traffic import resolve_traffic
+    from .linear import compute_linear_growth, read_linear_h5
+
+    state = open_run(run_path, verify=True, check_version=False)
+    case = state.case
+    with h5py.File(state.path, "r") as f:
+        centres = f["snapshots/band_centre"][...]
+        run_growth = f["growth/rate"][...]
+    wear_scale = float(state.attrs.get("wear_scale", case.evolution.wear_scale))
+    traffic = resolve_traffic(case)
+    if linear_path is not None:
+        if len(traffic) != 1:
+            raise InputError(f"--linear {linear_path}: the run mixes {len(traffic)} traffic "
+                             "conditions; leave --linear out to compute each")
+        d = read_linear_h5(linear_path)
+        t = traffic[0]
+        want = dataclasses.replace(case.operation, speed=t.speed)
+        case_t = dataclasses.replace(case, operation=want,
+                                     contact=dataclasses.replace(case.contact, traction=t.traction))
+        _same_physics(case_t, d["attrs"], str(linear_path))
+        linear = band_average_db(d["wavelength"], d["growth_rate_mean"], centres, wear_scale)
+    else:
+        linear = np.zeros(len(centres))
+        for t in traffic:
+            case_t = case.with_overrides([f"operation.speed_kmh={t.speed * 3.6!r}",
+                                          f"contact.traction={t.traction!r}"])
+            lg = compute_linear_growth(case_t)
+            linear += t.share * band_average_db(lg.wavelength, lg.growth_mean, centres, wear_scale)
+    return Comparison(band_centre=centres, run_growth=run_growth, linear_growth=linear,
+                      wear_scale=wear_scale, passages_done=state.passages_done,
+                      speeds=tuple(t.speed for t in traffic),
+                      shares=tuple(t.share for t in traffic))
+
+
+def plot_comparison(cmp: Comparison, path) -> None:
+    """Band growth of the run and of the linear model vs wavelength."""
+    from .plotting import pyplot, save
+
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    lam = cmp.band_centre * 1e3
+    ax.semilogx(lam, cmp.run_growth, "o-", label="time-domain evolution run")
+    ax.semilogx(lam, cmp.linear_growth, "s--", label="linear model (band average)")
+    ax.axhline(0, color="0.5", lw=0.8)
+    ax.set_xlabel("1/3-octave band centre wavelength (mm)")
+    ax.set_ylabel("growth (dB per simulated passage)")
+    m = cmp.metrics()
+    corr = "n/a" if m.get("correlation") is None else f"{m['correlation']:.2f}"
+    ax.set_title(f"{m['passages_done']} passages, wear scale {cmp.wear_scale:g}: "
+                 f"correlation {corr}", fontsize=10)
+    ax.legend(fontsize=8)
+    save(fig, path)

@@ -1,0 +1,53 @@
+"""Evolution run vs linear model comparison."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from evolve.cli import main
+from evolve.compare import Comparison, band_average_db
+
+CASES = Path(__file__).resolve().parents[1] / "cases"
+
+
+def test_band_average_of_constant_growth_is_exact():
+    lam = 33.3 / np.arange(100.0, 2000.0, 1.0)
+    centres = np.array([0.1, 0.05, 0.0316, 0.02, 0.001])
+    out = band_average_db(lam, np.full(lam.size, 2e-5), centres, wear_scale=1000)
+    expect = 20 * np.log10(1 + 2e-2)
+    np.testing.assert_allclose(out[1:4], expect, rtol=1e-12)
+    assert np.isnan(out[0]) or lam.max() >= 0.1 * 2 ** (1 / 6)  # not covered: 0.1 m band
+    assert np.isnan(out[4])
+
+
+def test_metrics_detect_agreement_and_disagreement():
+    c = np.array([0.08, 0.063, 0.05, 0.04, 0.0316])
+    lin = np.array([0.1, 0.3, -0.2, 0.05, -0.1])
+    good = Comparison(c, 2 * lin, lin, 1.0, 10, (33.3,), (1.0,)).metrics()
+    assert good["correlation"] == pytest.approx(1.0)
+    assert good["ratio_at_linear_peak"] == pytest.approx(2.0)
+    assert good["linear_peak_wavelength_m"] == 0.063 == good["run_peak_wavelength_m"]
+    bad = Comparison(c, -lin, lin, 1.0, 10, (33.3,), (1.0,)).metrics()
+    assert bad["correlation"] == pytest.approx(-1.0) and bad["sign_agreement"] == 0.0
+
+
+def test_compare_cli_on_a_short_run(tmp_path, capsys):
+    run = tmp_path / "r.h5"
+    sets = ["--set", 'evolution.dynamics="quasistatic"',
+            "--set", "analysis.frequency_min=300", "--set", "analysis.frequency_max=1500",
+            "--set", "analysis.frequency_step=5"]
+    assert main(["run", str(CASES / "quickstart.toml"), "-o", str(run), "--passes", "4",
+                 "--quiet", *sets]) == 0
+    capsys.readouterr()
+    assert main(["compare", str(run), "--json", "--plot", str(tmp_path / "c.png")]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["metrics"]["bands_compared"] >= 3 and (tmp_path / "c.png").exists()
+    lin = tmp_path / "l.h5"
+    assert main(["linear", str(CASES / "class87-stiff.toml"), "-o", str(lin),
+                 "--set", "analysis.frequency_min=900", "--set", "analysis.frequency_max=950",
+                 "--set", "analysis.frequency_step=10"]) == 0
+    capsys.readouterr()
+    assert main(["compare", str(run), "--linear", str(lin)]) == 2
+    assert "differs from the run's in [supports]" in capsys.readouterr().err
