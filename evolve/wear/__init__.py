@@ -17,8 +17,10 @@ from ..contact2d import SLIP_BOUNDARIES, TRANSIENT_SLIPS
 from ..errors import EdgeRegimeError, InputError
 from . import kernel
 
-_COUNT_NAMES = ("steps", "full_sliding", "contact_loss", "negative_curvature", "long_patch",
-                "slip_reversal")
+#: Names of the kernel counters, in the order of the counts arrays (``kernel.COUNT_*``).
+COUNT_NAMES = ("steps", "full_sliding", "contact_loss", "negative_curvature", "long_patch",
+               "slip_reversal")
+_COUNT_NAMES = COUNT_NAMES
 #: Counts that are edge regimes (``on_edge_regime = "fail"`` stops on them).
 EDGE_REGIMES = ("full_sliding", "contact_loss", "negative_curvature", "long_patch")
 
