@@ -73,7 +73,8 @@ def stick_half_width(force, traction, friction):
 def creep(force, curvature, traction, friction, half_width, plane_strain_modulus):
     """Carter creep ``xi = (mu a / R)(1 - a'/a)`` (1), memo eq. 11 (sign of Q)."""
     a = half_length(force, curvature, half_width, plane_strain_modulus)
-    return friction * a * np.asarray(curvature) * (1.0 - stick_half_width(force, traction, friction))
+    ratio = stick_half_width(force, traction, friction)
+    return friction * a * np.asarray(curvature) * (1.0 - ratio)
 
 
 def tangential_stiffness(a, plane_strain_modulus):
@@ -146,7 +147,8 @@ def slip_velocity(x, speed, force, dforce_dl, curvature, dcurvature_dl, traction
     """
     sign = {"memo": 1.0, "kinematic": -1.0}.get(transient)
     if sign is None:
-        raise ValueError(f"transient slip variant {transient!r} (known: {', '.join(TRANSIENT_SLIPS)})")
+        raise ValueError(f"transient slip variant {transient!r} "
+                         f"(known: {', '.join(TRANSIENT_SLIPS)})")
     x = np.asarray(x, dtype=float)
     c0 = 8.0 * friction / (np.pi ** 2 * half_width * plane_strain_modulus)
     g = 0.25 * np.pi * half_width * plane_strain_modulus

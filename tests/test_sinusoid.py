@@ -50,7 +50,8 @@ def test_memo_wear_harmonic_heavier_at_short_wavelength(memo_grid):
     assert np.all(h[0].mean(axis=-1) > 2 * h[2].mean(axis=-1))
     assert np.all(h[0].max(axis=-1) > 3 * h[2].max(axis=-1))
     # and growth increases with the dynamic force amplitude
-    assert np.all(memo_grid.growth_rate[:, 1].max(axis=-1) > memo_grid.growth_rate[:, 0].max(axis=-1))
+    g = memo_grid.growth_rate
+    assert np.all(g[:, 1].max(axis=-1) > g[:, 0].max(axis=-1))
 
 
 def test_frictional_power_positive_over_memo_passes():
@@ -69,7 +70,8 @@ def test_frictional_power_positive_over_memo_passes():
                     ep = C.plane_strain_modulus
                     for i in range(xw.size):
                         a = c2.half_length(f[i], kap[i], C.half_width, ep)
-                        xb = c2.slip_boundary(a, c2.stick_half_width(f[i], C.traction, C.friction), "memo")
+                        ratio = c2.stick_half_width(f[i], C.traction, C.friction)
+                        xb = c2.slip_boundary(a, ratio, "memo")
                         x = np.linspace(-a, xb, 60)[1:]
                         s = c2.slip_velocity(x, 1.0, f[i], df[i], kap[i], dkap[i], C.traction,
                                              C.friction, C.half_width, ep, transient)
@@ -114,7 +116,8 @@ def test_quasi_static_limit():
         t = xb / a
         pb = c2.pressure(xb, f, a, C.half_width)
         return C.wear_coefficient / C.rail_density * C.friction * (
-            xi * f / (np.pi * C.half_width) * (np.arcsin(t) + t * np.sqrt(1 - t * t) + np.pi / 2) / 2
+            xi * f / (np.pi * C.half_width)
+            * (np.arcsin(t) + t * np.sqrt(1 - t * t) + np.pi / 2) / 2
             + C.friction * pb ** 2 / (2 * tangential(a)))
 
     def tangential(a):

@@ -230,7 +230,8 @@ def sinusoid_passage(contact, wheel_radius: float, wavelength: float, amplitude:
     nw = int(wavelengths)
     x = (np.arange(cells * nw) + 0.5) * (wl / cells)
     return SinusoidWear(x=x, profile=amp * np.sin(2 * np.pi / wl * x), wear=np.tile(wear, nw),
-                        growth_rate=float(kernel.growth_rate(harm, amp)), mean_wear=float(wear.mean()),
+                        growth_rate=float(kernel.growth_rate(harm, amp)),
+                        mean_wear=float(wear.mean()),
                         wear_harmonic=harm, counts=ec, variant=contact.variant, wavelength=wl,
                         amplitude=amp, static_force=fs, force_amplitude=fd, phase=ph,
                         steps_per_wavelength=steps, cells_per_wavelength=cells)
