@@ -45,6 +45,8 @@ class TimeDomainEngine(PassageEngine):
         n, mc = self.grid.n_cells, self.margin_cells
         self._ext_index = np.arange(-mc, n + mc) % n   # extended cell -> section cell
         self._cases: dict[float, tuple[Case, int]] = {}
+        #: contact points (m) and forces (N) of each wheel in the section, last passage
+        self.last_paths: list[tuple[np.ndarray, np.ndarray]] = []
 
     def describe(self) -> dict:
         td = self.case.timedomain
@@ -91,10 +93,12 @@ class TimeDomainEngine(PassageEngine):
         nw = self.n_wheels
         peak, mean_f, mean_w = np.zeros(nw), np.zeros(nw), np.zeros(nw)
         loss, slide, nonh = (np.zeros(nw, dtype=np.int64) for _ in range(3))
+        self.last_paths = []
         for i in range(nw):
             X, F = res.position[i], res.force[i]
             sel = (X >= -0.5 * dl) & (X < L - 0.5 * dl)  # m points, one per path step
             xw, fw = X[sel], F[sel]
+            self.last_paths.append((xw, fw))
             if xw.size != m:
                 raise RuntimeError(f"timedomain engine: wheel {i + 1} has {xw.size} path "
                                    f"points in the section, expected {m}")

@@ -1,0 +1,60 @@
+"""The time-domain passage engine: path over the periodic section and wear conservation."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("evolve.timedomain.passage")
+
+from evolve import contact2d  # noqa: E402
+from evolve.case import load_case  # noqa: E402
+from evolve.evolution.engine import build_engine  # noqa: E402
+from evolve.evolution.traffic import resolve_traffic  # noqa: E402
+
+
+def path_density_volume(case, xw, force, kappa):
+    """sum_k dl int_slip (K/rho) mu p |s| / V dx along one wheel's path (flat rail).
+
+    dF/dl by central differences, one-sided at the path ends (the kernel's open path).
+    """
+    c = case.contact
+    e_prime = c.plane_strain_modulus
+    dl = xw[1] - xw[0]
+    dforce = np.gradient(force, dl, edge_order=1)[:, None]
+    f = np.asarray(force)[:, None]
+    a = contact2d.half_length(f, kappa, c.half_width, e_prime)
+    xb = contact2d.slip_boundary(a, contact2d.stick_half_width(f, c.traction, c.friction),
+                                 c.slip_boundary)
+    # Gauss-Legendre over each step's slip zone, vectorised over the steps
+    t, w = np.polynomial.legendre.leggauss(400)
+    x = -a + (xb + a) * (t[None, :] + 1) / 2
+    dens = contact2d.wear_density(x, 33.0, f, dforce, kappa, 0.0, c.traction, c.friction,
+                                  c.half_width, e_prime, c.wear_coefficient, c.rail_density,
+                                  c.slip_boundary, c.transient_slip)
+    return float(np.sum(dl * (xb[:, 0] + a[:, 0]) / 2 * (dens @ w)))
+
+
+def test_timedomain_passage_over_one_bay_conserves_wear():
+    case = load_case("cases/quickstart.toml", ["evolution.section_length=0.6",
+                                               "evolution.initial=\"flat\""])
+    engine = build_engine(case)
+    assert engine.name == "timedomain"
+    cond = resolve_traffic(case)[0]
+    n = engine.grid.n_cells
+    wear, summary = engine.passage(np.zeros(n), cond)
+    assert len(engine.last_paths) == 4
+    kappa = 1.0 / case.vehicle.wheel_radius
+    for i, (xw, fw) in enumerate(engine.last_paths):
+        dl = xw[1] - xw[0]
+        # exactly one period, one contact point per path step
+        assert xw.size * dl == pytest.approx(engine.grid.length, rel=1e-12)
+        assert xw[0] >= -0.5 * dl and xw[-1] < engine.grid.length - 0.5 * dl
+        assert dl <= case.timedomain.time_step * cond.speed * (1 + 1e-12)
+        # a smooth rail over one sleeper bay: the mean contact force is the static load
+        assert fw.mean() == pytest.approx(case.vehicle.static_load[i], rel=3e-3)
+        assert summary.peak_force[i] == fw.max() > fw.mean()
+    volume = wear.sum() * engine.grid.cell_size
+    expected = sum(path_density_volume(case, xw, fw, kappa) for xw, fw in engine.last_paths)
+    assert volume == pytest.approx(expected, rel=1e-6)
+    # the sleeper-passing force modulation makes the wear vary along the bay
+    assert np.ptp(wear) > 1e-3 * wear.mean()
+    assert np.all(summary.contact_loss == 0) and np.all(summary.full_slip == 0)
