@@ -1,0 +1,101 @@
+"""Benchmark of the evolution loop: passages per minute for each passage engine.
+
+For the reference case (``cases/class87-medium.toml`` with the evolution defaults: 3 m
+section, 0.25 mm cells, the quickstart's initial roughness spectrum), per engine:
+
+* ``engine``: ``engine.passage`` alone over the evolving profile (the physics);
+* ``loop``: the whole controller into a run file (snapshots, spectra, atomic checkpoints
+  every ``checkpoint_interval`` passages), the same number of passages.
+
+Ratios are taken in this process: loop/engine (the run-file overhead) and each engine
+against the quasistatic engine (the baseline). The machine is printed with the results.
+
+    python tools/bench_evolution.py [--passes N] [--td-passes N] [--case CASE]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from evolve.case import load_case  # noqa: E402
+from evolve.evolution.engine import build_engine  # noqa: E402
+from evolve.evolution.initial import evolution_grid, initial_profile  # noqa: E402
+from evolve.evolution.loop import run_passages  # noqa: E402
+from evolve.evolution.runfile import create_run_file  # noqa: E402
+from evolve.evolution.traffic import resolve_traffic  # noqa: E402
+
+SPECTRUM = ["evolution.initial=\"spectrum\"",
+            "evolution.initial_band_wavelengths=[0.2, 0.1, 0.05, 0.025, 0.01, 0.005]",
+            "evolution.initial_band_levels_db=[10.0, 5.0, 0.0, -5.0, -10.0, -15.0]",
+            "evolution.wear_scale=1000"]
+
+
+def bench(case, passes: int) -> dict:
+    grid = evolution_grid(case)
+    t0 = time.perf_counter()
+    engine = build_engine(case, grid)
+    profile = initial_profile(case, grid)
+    cond = resolve_traffic(case)[0]
+    engine.passage(profile, cond)  # compile / warm up
+    build = time.perf_counter() - t0
+    p = profile.copy()
+    t0 = time.perf_counter()
+    for _ in range(passes):
+        wear, _ = engine.passage(p, cond)
+        p = p + case.evolution.wear_scale * wear
+    t_engine = time.perf_counter() - t0
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "bench.h5"
+        create_run_file(path, case, profile, engine_attrs=engine.describe(), target_passes=passes)
+        t0 = time.perf_counter()
+        res = run_passages(path, engine, profile, passages_done=0, target=passes)
+        t_loop = time.perf_counter() - t0
+        size = path.stat().st_size
+    assert np.array_equal(res.profile, p)  # the loop computes exactly the engine's passages
+    return {"build_s": build, "engine_ppm": 60 * passes / t_engine,
+            "loop_ppm": 60 * passes / t_loop, "file_bytes": size}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--case", default=str(ROOT / "cases" / "class87-medium.toml"))
+    ap.add_argument("--passes", type=int, default=200, help="quasistatic passages")
+    ap.add_argument("--td-passes", type=int, default=10, help="time-domain passages (0: skip)")
+    args = ap.parse_args()
+    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
+          f"cpu_count {os.cpu_count()}, python {platform.python_version()}, numpy {np.__version__}")
+    base = load_case(args.case, SPECTRUM)
+    g = evolution_grid(base)
+    print(f"case: {base.name}, section {g.length:g} m, {g.n_cells} cells of "
+          f"{g.cell_size * 1e3:g} mm, {base.vehicle.n_wheels} wheels, checkpoint every "
+          f"{base.evolution.checkpoint_interval}, snapshot every {base.evolution.snapshot_interval}")
+    rows = {"quasistatic": bench(base, args.passes)}
+    if args.td_passes > 0:
+        try:
+            td = base.with_overrides(["evolution.dynamics=\"timedomain\"",
+                                      "supports.damping_law=\"viscous\""])
+            rows["timedomain"] = bench(td, args.td_passes)
+        except Exception as exc:  # report, do not hide, an unavailable engine
+            print(f"timedomain: not benchmarked ({exc.__class__.__name__}: {exc})")
+    q = rows["quasistatic"]["engine_ppm"]
+    print(f"{'engine':12s} {'build+warm-up s':>16s} {'engine pass/min':>16s} "
+          f"{'loop pass/min':>14s} {'loop/engine':>12s} {'vs quasistatic':>15s}")
+    for name, r in rows.items():
+        print(f"{name:12s} {r['build_s']:16.2f} {r['engine_ppm']:16.4g} {r['loop_ppm']:14.4g} "
+              f"{r['loop_ppm'] / r['engine_ppm']:12.3f} {r['engine_ppm'] / q:15.4g}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
