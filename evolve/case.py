@@ -158,12 +158,21 @@ class Analysis:
 class TimeDomain:
     """Time-domain track model settings (see :mod:`evolve.timedomain`)."""
 
-    model_length: float = field(60.0, unit="m", check="positive")
+    model_length: float = field(66.0, unit="m", check="positive")
     cutoff_frequency: float = field(7500.0, unit="Hz", check="positive",
                                     doc="highest rail mode kept")
     time_step: float = field(2.0e-5, unit="s", check="positive")
     end_treatment: str = field("damped", choices=("damped", "none"))
     contact_filter: str = field("patch", choices=("patch", "none"))
+    end_zone_length: float = field(10.0, unit="m", check="nonnegative",
+                                   doc="damped end zones: length at each model end")
+    end_zone_damping: float = field(5.0e4, unit="N s/m", check="nonnegative",
+                                    doc="damped end zones: rail-to-ground dashpot at the end "
+                                        "support, ramped quadratically to 0 over the zone")
+    end_clearance: float = field(15.0, unit="m", check="positive",
+                                 doc="smallest allowed distance of a wheel from a model end")
+    settle_length: float = field(1.0, unit="m", check="nonnegative",
+                                 doc="run-in distance before x_start (from static equilibrium)")
 
 
 @dataclass(frozen=True)

@@ -237,3 +237,25 @@ def test_bad_input():
         passage_wear(CASE.contact, RW, np.zeros(10), 0.0, 1e-4, [0.0, 1e-4], [1e5])
     with pytest.raises(InputError, match="profile"):
         passage_wear(CASE.contact, RW, [0.0, np.nan, 0.0], 0.0, 1e-4, [0.0], [1e5])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_random_extreme_inputs_stay_finite(seed):
+    """Rough profiles, forces through zero and beyond full sliding, every variant."""
+    rng = np.random.default_rng(seed)
+    n, dx = 400, 0.2e-3
+    r = np.cumsum(rng.normal(0, 2e-6, n))              # rough: curvature of both signs
+    xw = np.arange(0.01, 0.07, 0.13e-3)
+    force = 6e4 + 8e4 * rng.standard_normal(xw.size)
+    total = 0
+    for sb in ("memo", "carter", "foundation"):
+        for ts in ("memo", "kinematic"):
+            c = contact(slip_boundary=sb, transient_slip=ts)
+            res = passage_wear(c, RW, r, 0.0, dx, xw, force, traction=float(rng.uniform(0, 4e4)))
+            assert np.all(np.isfinite(res.wear)) and np.all(res.wear >= 0)
+            k = res.counts
+            assert k.steps == xw.size
+            assert k.contact_loss == np.count_nonzero(force <= 0)
+            assert k.contact_loss + k.negative_curvature <= k.steps
+            total += k.full_sliding + k.negative_curvature + k.slip_reversal
+    assert total > 0

@@ -1,0 +1,13 @@
+"""Time-domain vehicle-track model: modal Timoshenko rail on discrete sleepers, moving wheel
+masses, nonlinear Hertz contact.
+
+Modules: :mod:`.modal` (rail modes, residual flexibility), :mod:`.model` (assembled track in
+its complex eigenbasis, :class:`TrackModel`), :mod:`.integrate` (numba time loop),
+:mod:`.checks` (start-up checks), :mod:`.passage` (the API).
+"""
+
+from .model import TrackModel
+from .passage import PassageResult, Profile, simulate_fixed, simulate_passage, track_model
+
+__all__ = ["TrackModel", "PassageResult", "Profile", "simulate_fixed", "simulate_passage",
+           "track_model"]

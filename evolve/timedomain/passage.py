@@ -1,0 +1,370 @@
+"""Passage API: four (or any number of) wheels over the modal track, nonlinear Hertz contact.
+
+* :func:`simulate_passage`: wheels at constant speed ``V`` towards +X. Wheel 1 leads; wheel
+  i trails it by ``wheel_positions[i] - wheel_positions[0]``. The run starts with the last
+  wheel ``settle_length`` before ``x_start`` (all wheels in static equilibrium there) and ends
+  when it reaches ``x_end``, so every wheel traverses ``[x_start, x_end]``.
+* :func:`simulate_fixed`: wheels held at fixed positions, the roughness moving under them
+  (``r_i(t) = r(X_i + V t)``) or given directly per wheel and step.
+
+Track coordinate ``X`` (m): sleepers at ``X = j * spacing``. The time-domain model always uses
+the ``viscous`` damping law (:mod:`evolve.track.supports`), whatever ``supports.damping_law``
+says; results record it.
+
+Contact filter (``timedomain.contact_filter``): ``"patch"`` averages the roughness over the
+Hertz patch length ``2a`` at the wheel's static load (``a`` from
+:func:`evolve.contact2d.half_length` with the wheel radius), i.e. ``r_f(X) = (1/2a)
+int_{X-a}^{X+a} r``, the profile taken as linear between samples; ``"none"`` is the point
+value. Roughness outside a profile's range is taken as 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ..case import Case
+from ..contact2d import half_length
+from ..errors import InputError
+from . import checks
+from .integrate import run
+from .model import TrackModel
+
+DAMPING_LAW = "viscous"   #: the only causal law; always used here
+
+
+@dataclass(frozen=True)
+class Profile:
+    """Roughness ``r`` (m, positive down) on the uniform grid ``x0 + j dx`` (m)."""
+
+    x0: float
+    dx: float
+    heights: np.ndarray
+
+    def __post_init__(self):
+        h = np.asarray(self.heights, dtype=float)
+        if h.ndim != 1 or h.size < 2:
+            raise InputError("profile: need a 1-D array of at least 2 heights")
+        if not np.all(np.isfinite(h)):
+            raise InputError("profile: heights must be finite")
+        if not (np.isfinite(self.dx) and self.dx > 0):
+            raise InputError(f"profile.dx: must be > 0 (got {self.dx})")
+        object.__setattr__(self, "heights", h)
+
+    @property
+    def x(self) -> np.ndarray:
+        return self.x0 + self.dx * np.arange(self.heights.size)
+
+    def _integral(self, X) -> np.ndarray:
+        """``int_{x0}^{X} r`` (m^2) of the piecewise-linear profile, 0 outside its range."""
+        h, dx = self.heights, self.dx
+        cum = np.concatenate([[0.0], np.cumsum(0.5 * (h[1:] + h[:-1]) * dx)])
+        s = np.clip((np.asarray(X, dtype=float) - self.x0) / dx, 0.0, h.size - 1)
+        j = np.minimum(np.floor(s).astype(int), h.size - 2)
+        t = s - j
+        return cum[j] + dx * (h[j] * t + 0.5 * (h[j + 1] - h[j]) * t * t)
+
+    def sample(self, X, half_length: float = 0.0) -> np.ndarray:
+        """Roughness at *X* (m): the point value, or the mean over ``[X - a, X + a]``."""
+        X = np.asarray(X, dtype=float)
+        if half_length <= 0.0:
+            return np.interp(X, self.x, self.heights, left=0.0, right=0.0)
+        a = half_length
+        return (self._integral(X + a) - self._integral(X - a)) / (2 * a)
+
+
+Roughness = Profile | Callable[[np.ndarray], np.ndarray] | None
+
+
+def sample_roughness(roughness: Roughness, X, half_length: float) -> np.ndarray:
+    """Filtered roughness at positions *X* (m) from a Profile, a function ``r(X)`` or None (smooth)."""
+    X = np.asarray(X, dtype=float)
+    if roughness is None:
+        return np.zeros_like(X)
+    if isinstance(roughness, Profile):
+        return roughness.sample(X, half_length)
+    if half_length <= 0.0:
+        return np.asarray(roughness(X), dtype=float)
+    # mean over the patch by 24-point Gauss-Legendre (a function may be any smooth shape)
+    t, w = np.polynomial.legendre.leggauss(24)
+    return sum(0.5 * wi * np.asarray(roughness(X + ti * half_length), dtype=float)
+               for ti, wi in zip(t, w))
+
+
+@dataclass(frozen=True)
+class PassageResult:
+    """Time histories of one run. Arrays ``(n_wheels, n_steps + 1)`` unless stated.
+
+    Attributes
+    ----------
+    time : ndarray (n_steps + 1,)
+        s.
+    position : ndarray
+        Contact position ``X_w`` of each wheel (m, track coordinate); uniform steps
+        ``dl = V dt`` for a passage.
+    force : ndarray
+        Contact force (N, compressive positive; 0 during loss of contact).
+    wheel_displacement, rail_displacement : ndarray
+        Wheel and rail (at the contact) displacement (m, down positive).
+    compression : ndarray
+        Hertz compression ``delta = u_W - u_R - r_f`` (m; <= 0 without contact).
+    roughness : ndarray
+        Filtered roughness ``r_f`` under each wheel (m).
+    loss_steps : ndarray (n_wheels,) of int
+        Steps with contact lost, per wheel.
+    speed, time_step : float
+        ``V`` (m/s; the roughness speed for a fixed-wheel run), ``dt`` (s).
+    x_start, x_end : float
+        The traversed section (m); NaN for a fixed-wheel run.
+    static_load : ndarray (n_wheels,)
+        N.
+    patch_half_length : ndarray (n_wheels,)
+        Contact filter half length ``a`` (m); 0 with ``contact_filter = "none"``.
+    moving : bool
+        True for a passage, False for fixed wheels.
+    damping_law : str
+        Always ``"viscous"``.
+    contact_filter : str
+    """
+
+    time: np.ndarray
+    position: np.ndarray
+    force: np.ndarray
+    wheel_displacement: np.ndarray
+    rail_displacement: np.ndarray
+    compression: np.ndarray
+    roughness: np.ndarray
+    loss_steps: np.ndarray
+    speed: float
+    time_step: float
+    x_start: float
+    x_end: float
+    static_load: np.ndarray
+    patch_half_length: np.ndarray
+    moving: bool
+    damping_law: str = DAMPING_LAW
+    contact_filter: str = "patch"
+
+    @property
+    def n_wheels(self) -> int:
+        return self.force.shape[0]
+
+    @property
+    def path_step(self) -> float:
+        """``dl = V dt`` (m)."""
+        return self.speed * self.time_step
+
+    def path(self, wheel: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(X_w[k], F[k])`` of *wheel* (0-based) for the steps with ``x_start <= X_w <= x_end``.
+
+        Uniform steps of :attr:`path_step`: the input of the wear kernel.
+        """
+        X = self.position[wheel]
+        sel = (X >= self.x_start - 1e-12) & (X <= self.x_end + 1e-12)
+        return X[sel], self.force[wheel, sel]
+
+
+_MODELS: dict[str, TrackModel] = {}
+
+
+def track_model(case: Case) -> TrackModel:
+    """The :class:`TrackModel` of *case*, built once per physically distinct track and cached."""
+    key = _model_key(case)
+    model = _MODELS.get(key)
+    if model is None:
+        if len(_MODELS) >= 4:
+            _MODELS.pop(next(iter(_MODELS)))
+        model = TrackModel.from_case(case)
+        _MODELS[key] = model
+    return model
+
+
+def _model_key(case: Case) -> str:
+    import json
+
+    d = case.to_dict()
+    sup = dict(d["supports"], damping_law=DAMPING_LAW)   # the model ignores the law setting
+    return json.dumps([d["rail"], sup, d["timedomain"]], sort_keys=True)
+
+
+def patch_half_lengths(case: Case) -> np.ndarray:
+    """Contact-filter half length ``a`` (m) per wheel at its static load (0 for ``"none"``)."""
+    loads = np.asarray(case.vehicle.static_load, dtype=float)
+    if case.timedomain.contact_filter == "none":
+        return np.zeros_like(loads)
+    c = case.contact
+    return half_length(loads, 1.0 / case.vehicle.wheel_radius, c.half_width,
+                       c.plane_strain_modulus)
+
+
+def model_origin(model: TrackModel, x_lo: float, x_hi: float) -> float:
+    """Track position of the model's local ``x = 0`` centring ``[x_lo, x_hi]``, sleepers at ``j s``."""
+    s = model.case.supports.spacing
+    centre = 0.5 * (x_lo + x_hi)
+    return (np.round((centre - 0.5 * model.length) / s + 0.5) - 0.5) * s
+
+
+def simulate_passage(case: Case, roughness: Roughness = None, *, x_start: float, x_end: float,
+                     wheel_positions=None, speed: float | None = None,
+                     model: TrackModel | None = None) -> PassageResult:
+    """Run the wheels of *case* over ``[x_start, x_end]`` (m) at *speed* (m/s, default the case's).
+
+    Parameters
+    ----------
+    case : Case
+        Track, vehicle, Hertz and ``timedomain`` settings.
+    roughness : Profile, callable ``r(X)`` or None
+        Rail roughness (m, positive down); None for a smooth rail.
+    x_start, x_end : float
+        Section every wheel traverses (m, track coordinate).
+    wheel_positions : sequence, optional
+        Wheel spacing (m), wheel 1 first; default ``case.vehicle.wheel_positions``.
+    model : TrackModel, optional
+        A prebuilt model of *case* (default: :func:`track_model`).
+
+    Raises
+    ------
+    NumericsError
+        Time step, bandwidth or model length unsuitable (:mod:`.checks`).
+    """
+    if not (np.isfinite(x_start) and np.isfinite(x_end) and x_end > x_start):
+        raise InputError(f"x_end: must exceed x_start ({x_end} <= {x_start})")
+    td = case.timedomain
+    V = float(case.operation.speed if speed is None else speed)
+    if not V > 0:
+        raise InputError(f"speed: must be > 0 (got {V})")
+    p = np.asarray(case.vehicle.wheel_positions if wheel_positions is None else wheel_positions,
+                   dtype=float)
+    offsets = p - p[0]
+    nw = p.size
+    model = model or track_model(case)
+    dt = td.time_step
+    a = patch_half_lengths(case) if nw == case.vehicle.n_wheels else _broadcast(patch_half_lengths(case), nw)
+    checks.check_step(case, model, V, dt, roughness, a)
+    dl = V * dt
+    x1_0 = x_start - td.settle_length               # wheel 1 at the start
+    travel = (x_end - x_start) + td.settle_length + offsets[-1]
+    n_steps = int(np.ceil(travel / dl - 1e-9))
+    x_lo = x1_0 - offsets[-1]
+    x_hi = x1_0 + n_steps * dl
+    origin = model_origin(model, x_lo, x_hi)
+    checks.check_span(model, x_lo - origin, x_hi - origin, "timedomain.model_length",
+                      f"a passage over [{x_start:g}, {x_end:g}] m with a wheelbase of "
+                      f"{offsets[-1]:g} m and settle length {td.settle_length:g} m")
+    X0 = x1_0 - offsets                               # track positions at t = 0
+    steps = np.arange(n_steps + 1)
+    X = X0[:, None] + dl * steps[None, :]
+    r = np.stack([sample_roughness(roughness, X[i], a[i]) for i in range(nw)])
+    out = _integrate(case, model, X0 - origin, V, dt, n_steps, r, nw)
+    return PassageResult(time=dt * steps, position=X, roughness=r, speed=V, time_step=dt,
+                         x_start=float(x_start), x_end=float(x_end),
+                         static_load=_loads(case, nw), patch_half_length=a, moving=True,
+                         contact_filter=td.contact_filter, **out)
+
+
+def simulate_fixed(case: Case, wheel_x, roughness: Roughness | np.ndarray = None, *,
+                   duration: float | None = None, n_steps: int | None = None,
+                   speed: float | None = None, initial: str = "static",
+                   model: TrackModel | None = None) -> PassageResult:
+    """Wheels held at track positions *wheel_x* (m, sleepers at ``j s``), roughness moving under them.
+
+    Parameters
+    ----------
+    wheel_x : sequence of float
+        Wheel positions (m); their number may differ from the case's (loads, masses of
+        wheel 1 are used for extra wheels).
+    roughness : Profile, callable, ndarray ``(n_wheels, n_steps + 1)`` or None
+        A profile/function is sampled as ``r(X_i + V t)`` through the contact filter; an
+        array is the filtered roughness under each wheel at each step (m), used as given.
+    duration, n_steps : float (s), int
+        Length of the run (one of them; an array roughness fixes *n_steps*).
+    initial : ``"static"`` or ``"rest"``
+        Start in static equilibrium, or with track and wheels undeformed and at rest
+        (wheels just touching).
+    """
+    td = case.timedomain
+    V = float(case.operation.speed if speed is None else speed)
+    Xw = np.atleast_1d(np.asarray(wheel_x, dtype=float))
+    nw = Xw.size
+    model = model or track_model(case)
+    dt = td.time_step
+    a = _broadcast(patch_half_lengths(case), nw)
+    if isinstance(roughness, np.ndarray):
+        if roughness.ndim != 2 or roughness.shape[0] != nw:
+            raise InputError(f"roughness: expected shape ({nw}, n_steps + 1), got {roughness.shape}")
+        n_steps = roughness.shape[1] - 1
+        r = np.asarray(roughness, dtype=float)
+        checks.check_step(case, model, V, dt, None, a)
+    else:
+        if n_steps is None:
+            if duration is None:
+                raise InputError("simulate_fixed: give duration or n_steps")
+            n_steps = int(np.ceil(duration / dt - 1e-9))
+        checks.check_step(case, model, V, dt, roughness, a)
+        t = dt * np.arange(n_steps + 1)
+        r = np.stack([sample_roughness(roughness, Xw[i] + V * t, a[i]) for i in range(nw)])
+    if n_steps < 1:
+        raise InputError("simulate_fixed: need at least one step")
+    origin = model_origin(model, Xw.min(), Xw.max())
+    checks.check_span(model, Xw.min() - origin, Xw.max() - origin, "timedomain.model_length",
+                      f"wheels at {Xw.min():g}..{Xw.max():g} m")
+    out = _integrate(case, model, Xw - origin, 0.0, dt, n_steps, r, nw, initial=initial)
+    steps = np.arange(n_steps + 1)
+    return PassageResult(time=dt * steps, position=np.repeat(Xw[:, None], n_steps + 1, 1),
+                         roughness=r, speed=V, time_step=dt, x_start=float("nan"),
+                         x_end=float("nan"), static_load=_loads(case, nw),
+                         patch_half_length=a, moving=False, contact_filter=td.contact_filter,
+                         **out)
+
+
+def _broadcast(values: np.ndarray, n: int) -> np.ndarray:
+    values = np.asarray(values, dtype=float)
+    if values.size == n:
+        return values
+    return np.concatenate([values, np.full(max(n - values.size, 0), values[0])])[:n]
+
+
+def _loads(case: Case, nw: int) -> np.ndarray:
+    return _broadcast(np.asarray(case.vehicle.static_load, dtype=float), nw)
+
+
+def _integrate(case: Case, model: TrackModel, x_local: np.ndarray, speed: float, dt: float,
+               n_steps: int, r: np.ndarray, nw: int, initial: str = "static") -> dict:
+    """Initial state, then the numba time loop; returns the result arrays."""
+    checks.check_wheel_coupling(model, x_local)
+    load = _loads(case, nw)
+    mass = _broadcast(np.asarray(case.vehicle.wheel_mass, dtype=float), nw)
+    chz = np.full(nw, case.hertz.coefficient)
+    E, g0, g1 = model.discretisation(dt)
+    grid = model.grid
+    lam = model.eigenvalues
+    phi0 = model.shapes(x_local)                                   # (nw, n_modes)
+    if initial == "static":
+        force = load.copy()
+        eta = -(phi0.T @ force) / lam
+        ur = np.real((phi0 * model.weights) @ eta) + model.residual(x_local) * force
+        uw = ur + (force / chz) ** (2.0 / 3.0) + r[:, 0]
+    elif initial == "rest":
+        force = np.zeros(nw)
+        eta = np.zeros(model.n_modes, dtype=complex)
+        uw = r[:, 0].copy()
+    else:
+        raise InputError(f"initial: expected 'static' or 'rest', got {initial!r}")
+    vw = np.zeros(nw)
+    n1 = n_steps + 1
+    F, UW, UR, D = (np.empty((nw, n1)) for _ in range(4))
+    loss = np.zeros(nw, dtype=np.int64)
+    w = model.weights
+    eta = eta * w                                                  # weighted modal states
+    eta_re, eta_im = np.ascontiguousarray(eta.real), np.ascontiguousarray(eta.imag)
+    run(E.real.copy(), E.imag.copy(), (w * g0).real, (w * g0).imag, (w * g1).real,
+        (w * g1).imag, grid.values_re, grid.values_im, grid.residual, grid.x0,
+        grid.h, np.ascontiguousarray(x_local, dtype=float), float(speed), float(dt),
+        int(n_steps), np.ascontiguousarray(r), mass, load, chz, eta_re, eta_im,
+        uw.astype(float), vw, force.astype(float), F, UW, UR, D, loss)
+    if not (np.all(np.isfinite(F)) and np.all(np.isfinite(UW))):
+        raise checks.NumericsError("timedomain: the time integration produced non-finite values")
+    return dict(force=F, wheel_displacement=UW, rail_displacement=UR, compression=D,
+                loss_steps=loss)
