@@ -5,9 +5,11 @@ cells. It evaluates the contact mechanics of :mod:`evolve.contact2d` (memo secti
 each wheel step and deposits the wear density conservatively: with the patch state frozen
 over the step, the density is integrated analytically over each cell and over the step
 (the slip zone sweeping ``dl``), so the sum of the deposits times the cell size equals
-``sum_k dl int density dx`` to round-off, and the profile carries no step-to-cell
-sampling noise (point sampling, or depositing each step at its centre, leaves a ripple of
-the step/cell beat that the curvature stencil would amplify pass after pass).
+``sum_k dl int density dx`` to round-off, and the profile carries no step/cell beat
+(point sampling, or depositing each step at its centre, leaves a ripple of that beat,
+which the curvature stencil would amplify pass after pass). What remains is the small
+ripple of the frozen state changing from step to step, first order in ``dl dF/dl``: rms
+4e-4 of the mean wear for dx = dl = 0.25 mm under a 20 kN force wave of 40 mm.
 
 Grid and stencils
 -----------------
@@ -31,8 +33,10 @@ Per unit wheel travel, at patch point ``x`` of the slip zone ``[-a, x_b]``:
 transient slip) or ``-1`` (``kinematic``); see :func:`evolve.contact2d.slip_velocity`.
 ``V`` cancels: the quasi-static wear per unit travel does not depend on the speed.
 If ``f`` changes sign inside the slip zone (reversed slip, possible with a large transient
-term) its roots are located (16 samples, then bisection) and ``|f|`` is integrated piece by
-piece; the step is counted in ``COUNT_SLIP_REVERSAL``.
+term) its roots are located and ``|f|`` is integrated piece by piece; the step is counted in
+``COUNT_SLIP_REVERSAL``. Roots are sought only when the quadratic part (a lower bound of
+``f``) is not positive over the zone: 16 samples, then bisection; two roots closer than
+one sample interval (a sliver of reversed slip) are not resolved.
 
 Edge regimes (each counted per wheel step, never NaN)
 -----------------------------------------------------
