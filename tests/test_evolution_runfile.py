@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from evolve.cli import main
-from evolve.evolution.runfile import open_run
+from evolve.evolution.runfile import open_run, run_lock, stale_temporaries
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -124,6 +124,7 @@ def test_sigkill_mid_run_then_resume_matches_uninterrupted(tmp_path):
     state = open_run(killed)  # complete and verified, never half-written
     assert 100 <= state.passages_done < passes
     assert main(["resume", str(killed), "--quiet"]) == 0
+    assert stale_temporaries(killed) == []  # a killed checkpoint's temporary is cleared
     assert main(["run", str(case), "-o", str(ref), "--quiet"]) == 0
     pk, nk = profile_of(killed)
     pr, nr = profile_of(ref)
@@ -236,3 +237,22 @@ def test_info_and_plot(tmp_path, capsys):
     for name in ("profile.png", "spectrogram.png", "growth.png"):
         assert (out / name).stat().st_size > 1000
     assert main(["plot", str(run), "-o", str(tmp_path / "no" / "dir")]) == 2
+
+
+def test_second_writer_is_refused(tmp_path, capsys):
+    case = write_case(tmp_path)
+    run = tmp_path / "r.h5"
+    assert main(["run", str(case), "-o", str(run), "--passes", "2", "--quiet"]) == 0
+    stale = tmp_path / ".r.h5.abc123.tmp"
+    stale.write_bytes(b"half a checkpoint")
+    with run_lock(run):
+        before = sha(run)
+        assert main(["resume", str(run), "--passes", "1", "--quiet"]) == 2
+        assert "in use by another evolve process" in one_error_line(capsys)
+        assert main(["run", str(case), "-o", str(run), "--force", "--quiet"]) == 2
+        assert "in use" in one_error_line(capsys)
+        assert sha(run) == before
+    assert not stale.exists()  # removed under the lock
+    assert main(["resume", str(run), "--passes", "1", "--quiet"]) == 0
+    assert main(["resume", str(tmp_path / "none.h5")]) == 2
+    assert "file not found" in one_error_line(capsys)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from ..errors import InputError
 from .common import add_set_argument
 from .run import add_run_options, check_passes, drive
@@ -18,13 +20,22 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from ..case import load_case
-    from ..evolution.engine import build_engine
-    from ..evolution.runfile import open_run
+    from ..evolution.runfile import run_lock
 
     n = check_passes(args.passes)
     if args.overrides and not args.case:
         raise InputError("--set: only with --case (the run file records its own case)")
+    if not Path(args.runfile).is_file():
+        raise InputError(f"{args.runfile}: file not found")
+    with run_lock(args.runfile):
+        return _resume(args, n)
+
+
+def _resume(args, n) -> int:
+    from ..case import load_case
+    from ..evolution.engine import build_engine
+    from ..evolution.runfile import open_run
+
     state = open_run(args.runfile)
     if args.case:
         other = load_case(args.case, overrides=args.overrides)

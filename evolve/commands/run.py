@@ -61,7 +61,7 @@ def drive(path, engine, profile, *, passages_done: int, target: int, run_time: f
 def run(args) -> int:
     from ..evolution.engine import build_engine
     from ..evolution.initial import evolution_grid, initial_profile
-    from ..evolution.runfile import create_run_file
+    from ..evolution.runfile import create_run_file, run_lock
 
     case = case_from_args(args)
     out = check_output_path(args.output, "-o")
@@ -71,7 +71,8 @@ def run(args) -> int:
     grid = evolution_grid(case)
     profile = initial_profile(case, grid)
     engine = build_engine(case, grid)
-    create_run_file(out, case, profile, engine_attrs=engine.describe(), target_passes=n,
-                    force=args.force)
-    return drive(out, engine, profile, passages_done=0, target=n, run_time=0.0,
-                 quiet=args.quiet)
+    with run_lock(out):
+        create_run_file(out, case, profile, engine_attrs=engine.describe(), target_passes=n,
+                        force=args.force)
+        return drive(out, engine, profile, passages_done=0, target=n, run_time=0.0,
+                     quiet=args.quiet)

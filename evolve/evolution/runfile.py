@@ -26,7 +26,9 @@ detected when the file is opened for resuming (:func:`open_run` with ``verify=Tr
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
+import fcntl
 import hashlib
 import json
 import os
@@ -153,6 +155,38 @@ def _temp_beside(path: Path) -> Path:
     os.umask(umask)
     os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make the run file private
     return Path(tmp)
+
+
+def stale_temporaries(path: Path) -> list[Path]:
+    """Temporary files a killed checkpoint of *path* may have left in its folder."""
+    parent = path.parent if str(path.parent) else Path(".")
+    return sorted(parent.glob(f".{path.name}.*.tmp"))
+
+
+@contextlib.contextmanager
+def run_lock(path: str | os.PathLike):
+    """Exclusive advisory lock of a run file for one writing process.
+
+    Held by ``run`` and ``resume`` while they write *path* (lock file ``.NAME.lock`` beside
+    it, kept). A second writer gets an InputError instead of interleaving checkpoints.
+    Under the lock, temporary files left by a killed checkpoint are removed.
+    """
+    p = Path(path)
+    lock = p.with_name(f".{p.name}.lock")
+    try:
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError as exc:
+        raise InputError(f"{p}: cannot create the lock file {lock.name} ({exc.strerror})") from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise InputError(f"{p}: in use by another evolve process (lock {lock})") from None
+        for tmp in stale_temporaries(p):
+            tmp.unlink(missing_ok=True)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
 
 
 def band_centres(grid: Grid) -> np.ndarray:
