@@ -117,3 +117,67 @@ def test_patch_mean_of_a_sine_is_the_sinc_factor():
     engine = build_engine(case, grid)
     assert engine.curvature_profiles.mode == "patch2"
     assert np.array_equal(engine.curvature_profiles(r)[2], twice)
+
+
+def test_loop_adds_wear_scale_times_wear_each_passage(tmp_path):
+    from evolve.evolution.loop import Hooks, run_passages
+    from evolve.evolution.runfile import create_run_file
+
+    case = small_case("evolution.initial=\"flat\"", "evolution.wear_scale=10",
+                      "evolution.checkpoint_interval=2")
+    grid = evolution_grid(case)
+    engine = build_engine(case, grid)
+    one, _ = engine.passage(np.zeros(grid.n_cells), resolve_traffic(case)[0])
+    path = tmp_path / "flat.h5"
+    create_run_file(path, case, np.zeros(grid.n_cells), engine_attrs=engine.describe(),
+                    target_passes=3)
+    seen = []
+    res = run_passages(path, engine, np.zeros(grid.n_cells), passages_done=0, target=3,
+                       hooks=Hooks(passage=[lambda n, p, s, c: seen.append((n, p.mean()))]))
+    assert res.passages_done == 3 and res.exit_status == 0
+    # a flat rail stays flat and sinks by wear_scale x (one passage's uniform wear) per passage
+    assert np.allclose(res.profile, 30 * one, rtol=1e-12)
+    assert [n for n, _ in seen] == [1, 2, 3]
+    assert np.allclose([m for _, m in seen], [10 * one.mean() * k for k in (1, 2, 3)])
+
+
+def test_curvature_filter_controls_cell_scale_growth():
+    """Raw point curvature lets cell-scale roughness grow fast; patch2 keeps it small."""
+    from evolve.roughness import third_octave_levels
+
+    levels = {}
+    for mode in ("none", "patch2"):
+        case = small_case(f"evolution.curvature_filter=\"{mode}\"")
+        grid = evolution_grid(case)
+        engine = build_engine(case, grid)
+        cond = resolve_traffic(case)[0]
+        r = initial_profile(case, grid)
+        for _ in range(8):
+            wear, summary = engine.passage(r, cond)
+            r = r + 1000.0 * wear
+        b = third_octave_levels(r, grid.cell_size, wavelength_max=1.5e-3)
+        levels[mode] = np.max(b.level_db)
+    assert levels["none"] > levels["patch2"] + 20.0
+
+
+def test_edge_regime_fail_stops_with_exit_3_after_a_checkpoint(tmp_path, capsys):
+    from evolve.cli import main
+    from evolve.evolution.runfile import open_run
+
+    text = open(CASE).read().replace('transient_slip = "memo"',
+                                     'transient_slip = "memo"\non_edge_regime = "fail"')
+    text += """
+[evolution]
+section_length = 0.1
+curvature_filter = "none"
+initial = "sines"
+initial_sine_wavelengths = [0.01]
+initial_sine_amplitudes_um = [10.0]
+"""
+    path = tmp_path / "edge.toml"
+    path.write_text(text)
+    out = tmp_path / "edge.h5"
+    assert main(["run", str(path), "-o", str(out), "--passes", "3", "--quiet"]) == 3
+    err = capsys.readouterr().err
+    assert "passage 1" in err and "checkpoint after passage 0 written" in err
+    assert open_run(out).passages_done == 0
