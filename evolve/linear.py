@@ -26,7 +26,7 @@ import numpy as np
 
 from .case import Case
 from .interaction import ForceSpectrum, active_forces
-from .wear import _COUNT_NAMES as COUNT_NAMES
+from .wear import COUNT_NAMES
 
 
 @dataclass(frozen=True)

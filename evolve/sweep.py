@@ -208,7 +208,10 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, *, scheduler: str | None = None
     if scheduler is None:
         cluster = LocalCluster(n_workers=n_workers or min(len(todo), os.cpu_count() or 1),
                                threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
+                               dashboard_address=None, silence_logs=logging.ERROR,
+                               # one numba thread per single-threaded worker process: the
+                               # cores are shared out by processes, not oversubscribed
+                               env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
         client = Client(cluster)
     else:
         try:
