@@ -58,3 +58,19 @@ def test_timedomain_passage_over_one_bay_conserves_wear():
     # the sleeper-passing force modulation makes the wear vary along the bay
     assert np.ptp(wear) > 1e-3 * wear.mean()
     assert np.all(summary.contact_loss == 0) and np.all(summary.full_slip == 0)
+
+
+@pytest.mark.slow
+def test_timedomain_run_then_resume_is_bit_identical(tmp_path):
+    import h5py
+
+    from evolve.cli import main
+
+    a, b = tmp_path / "a.h5", tmp_path / "b.h5"
+    common = ["--quiet", "--set", "evolution.section_length=0.3"]
+    assert main(["run", "cases/quickstart.toml", "-o", str(a), "--passes", "2", *common]) == 0
+    assert main(["resume", str(a), "--passes", "2", "--quiet"]) == 0
+    assert main(["run", "cases/quickstart.toml", "-o", str(b), "--passes", "4", *common]) == 0
+    with h5py.File(a) as fa, h5py.File(b) as fb:
+        assert np.array_equal(fa["state/profile"][...], fb["state/profile"][...])
+        assert np.array_equal(fa["summary/peak_force"][...], fb["summary/peak_force"][...])
