@@ -73,6 +73,13 @@ def test_run_then_resume_is_bit_identical_to_one_run(tmp_path):
         assert np.array_equal(fa["growth/rate"][...], fb["growth/rate"][...], equal_nan=True)
         assert np.isfinite(fa["growth/rate"][...]).any()
         assert fa.attrs["case_fingerprint"] == fb.attrs["case_fingerprint"]
+        # axes are dimension scales, also after checkpoint copies
+        assert fa["state/profile"].dims[0][0].name == "/grid/x"
+        assert fa["snapshots/band_level"].dims[0][0].name == "/snapshots/passage"
+        assert fa["snapshots/band_level"].dims[1][0].name == "/snapshots/band_centre"
+        assert fa["summary/peak_force"].dims[0][0].name == "/summary/passage"
+        rate = fa["growth/rate"][...]
+        assert np.allclose(fa["growth/rate_per_real_passage"][...], rate / 20.0, equal_nan=True)
         assert fa.attrs["variant"] == "memo/memo"
 
 

@@ -14,7 +14,8 @@ Layout (``kind = "evolution"``; every dataset has ``units`` and ``description``)
     /snapshots/...    passage, profile (m) every snapshot_interval passages (and 0),
                       narrow-band psd (m^3 vs wavenumber 1/m), band_level (dB re 1 um vs
                       band_centre m)
-    /growth/rate      growth per band (dB per passage), least-squares over the snapshots
+    /growth/rate      growth per band (dB per simulated passage), least-squares over the
+                      snapshots; rate_per_real_passage = rate / wear_scale
 
 Crash safety: the file is never modified in place. A checkpoint copies the current file into
 a temporary file in the same folder, appends the new rows, writes the new state, flushes
@@ -22,6 +23,8 @@ and fsyncs it and moves it over the old name with ``os.replace`` (then fsyncs th
 A kill at any moment leaves either the old or the new complete file. All datasets carry
 HDF5 Fletcher-32 checksums and the profile's sha256 is an attribute, so corruption is
 detected when the file is opened for resuming (:func:`open_run` with ``verify=True``).
+Axes are HDF5 dimension scales (``grid/x``, ``snapshots/passage``, ``summary/passage``,
+``snapshots/wavenumber``, ``snapshots/band_centre``).
 """
 
 from __future__ import annotations
@@ -69,6 +72,46 @@ _PER_PASSAGE = {
     "traction": ("f8", "N", "traction per wheel"),
     "wall_time": ("f8", "s", "computing time of the passage"),
 }
+
+
+#: dimension scales per axis of each dataset (re-attached after every copy, see _attach_scales)
+_SCALES = {
+    "state/profile": ("grid/x",),
+    "snapshots/profile": ("snapshots/passage", "grid/x"),
+    "snapshots/psd": ("snapshots/passage", "snapshots/wavenumber"),
+    "snapshots/band_level": ("snapshots/passage", "snapshots/band_centre"),
+    "growth/rate": ("snapshots/band_centre",),
+    "growth/rate_per_real_passage": ("snapshots/band_centre",),
+    **{f"summary/{name}": ("summary/passage",)
+       for name in list(_PER_PASSAGE)[1:] + list(_PER_WHEEL)},
+}
+
+
+def _attach_scales(f) -> None:
+    """Attach the dimension scales of :data:`_SCALES`.
+
+    ``h5py`` copies between files keep the dimension-list attributes as references into
+    the old file; they are removed first and the scales attached anew.
+    """
+    for name in _SCALES:
+        ds = f[name]
+        for attr in ("DIMENSION_LIST", "REFERENCE_LIST"):
+            if attr in ds.attrs:
+                del ds.attrs[attr]
+    for scale in {sc for axes in _SCALES.values() for sc in axes}:
+        if "REFERENCE_LIST" in f[scale].attrs:
+            del f[scale].attrs["REFERENCE_LIST"]
+    for name, axes in _SCALES.items():
+        for axis, scale in enumerate(axes):
+            f[name].dims[axis].attach_scale(f[scale])
+
+
+def _growth(f) -> None:
+    """Growth per band from all snapshots (n_snapshots x n_bands: small)."""
+    sn = f["snapshots"]
+    rate = roughness.band_growth_rate(sn["passage"][...], sn["band_level"][...])
+    f["growth/rate"][...] = rate
+    f["growth/rate_per_real_passage"][...] = rate / float(f.attrs["wear_scale"])
 
 
 @dataclass
@@ -257,12 +300,14 @@ def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
             for name, (dt, units, desc) in _PER_PASSAGE.items():
                 _ds(sm, name, shape=(0,), maxshape=(None,), dtype=dt, units=units,
                     description=desc, chunks=(SUMMARY_CHUNK,))
+            sm["passage"].make_scale("passage")
             for name, (dt, units, desc) in _PER_WHEEL.items():
                 _ds(sm, name, shape=(0, n_w), maxshape=(None, n_w), dtype=dt, units=units,
                     description=desc, chunks=(SUMMARY_CHUNK, n_w))
             sn = f.create_group("snapshots")
             _ds(sn, "passage", [0], maxshape=(None,), units="1",
                 description="passages done at the snapshot", chunks=(SUMMARY_CHUNK,))
+            sn["passage"].make_scale("passage")
             _ds(sn, "profile", profile[None, :], maxshape=(None, grid.n_cells), units="m",
                 description="rail profile r (positive downwards)", chunks=(1, grid.n_cells))
             k = _ds(sn, "wavenumber", spec.wavenumber, units="1/m",
@@ -280,8 +325,11 @@ def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
                 "10 log10(<r^2>_band / (1 um)^2)", chunks=(SUMMARY_CHUNK, max(1, centres.size)))
             gr = f.create_group("growth")
             _ds(gr, "rate", np.full(centres.size, np.nan), units="dB/passage",
-                description="growth per band: least-squares slope of band_level over the "
-                            "snapshots (NaN: fewer than two snapshots)")
+                description="growth per band and simulated passage: least-squares slope of "
+                            "band_level over the snapshots (NaN: fewer than two snapshots)")
+            _ds(gr, "rate_per_real_passage", np.full(centres.size, np.nan), units="dB/passage",
+                description="growth per band and real passage: rate / wear_scale")
+            _attach_scales(f)
         _commit(tmp, p)
     finally:
         if tmp.exists():
@@ -342,8 +390,8 @@ def write_checkpoint(path: str | os.PathLike, *, passages_done: int, profile: np
                     _append(sn["profile"], prof[None, :])
                     _append(sn["psd"], spec.psd[None, :])
                     _append(sn["band_level"], bands.level_db[None, :])
-                levels = sn["band_level"][...]  # small: n_snapshots x n_bands
-                dst["growth/rate"][...] = roughness.band_growth_rate(sn["passage"][...], levels)
+                _growth(dst)
+            _attach_scales(dst)
         _commit(tmp, p)
     finally:
         if tmp.exists():
