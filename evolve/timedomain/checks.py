@@ -35,7 +35,7 @@ def band(case) -> float:
     return case.timedomain.cutoff_frequency / CUTOFF_RATIO
 
 
-def check_step(case, model, speed: float, dt: float, roughness, half_lengths) -> None:
+def check_step(case, speed: float, dt: float, roughness, half_lengths) -> None:
     """Band, time step and path step checks (see module docstring)."""
     td = case.timedomain
     fb = band(case)

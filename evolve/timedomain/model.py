@@ -57,6 +57,23 @@ class ModalGrid:
     def x_end(self) -> float:
         return self.x0 + self.h * (self.values_re.shape[0] - 1)
 
+    def interpolate(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """Shapes ``(len(x), n_modes)`` and residual ``(len(x),)`` at *x* by the time loop's
+        4-point Lagrange interpolation (so that initial states match the loop exactly)."""
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        n = self.values_re.shape[0]
+        s = (x - self.x0) / self.h
+        j = np.clip(np.floor(s).astype(int) - 1, 0, n - 4)
+        t = s - (j + 1)
+        w = np.stack([-t * (t - 1) * (t - 2) / 6, (t + 1) * (t - 1) * (t - 2) / 2,
+                      -(t + 1) * t * (t - 2) / 2, (t + 1) * t * (t - 1) / 6], axis=1)
+        vals = np.zeros((x.size, self.values_re.shape[1]), dtype=complex)
+        res = np.zeros(x.size)
+        for q in range(4):
+            vals += w[:, q:q + 1] * (self.values_re[j + q] + 1j * self.values_im[j + q])
+            res += w[:, q] * self.residual[j + q]
+        return vals, res
+
 
 @dataclass(eq=False)
 class TrackModel:

@@ -186,7 +186,9 @@ def _model_key(case: Case) -> str:
 
     d = case.to_dict()
     sup = dict(d["supports"], damping_law=DAMPING_LAW)   # the model ignores the law setting
-    return json.dumps([d["rail"], sup, d["timedomain"]], sort_keys=True)
+    td = {k: v for k, v in d["timedomain"].items()
+          if k not in ("time_step", "settle_length", "contact_filter")}   # not in the model
+    return json.dumps([d["rail"], sup, td], sort_keys=True)
 
 
 def patch_half_lengths(case: Case) -> np.ndarray:
@@ -239,10 +241,10 @@ def simulate_passage(case: Case, roughness: Roughness = None, *, x_start: float,
                    dtype=float)
     offsets = p - p[0]
     nw = p.size
-    model = model or track_model(case)
     dt = td.time_step
-    a = patch_half_lengths(case) if nw == case.vehicle.n_wheels else _broadcast(patch_half_lengths(case), nw)
-    checks.check_step(case, model, V, dt, roughness, a)
+    a = _broadcast(patch_half_lengths(case), nw)
+    checks.check_step(case, V, dt, roughness, a)
+    model = model or track_model(case)
     dl = V * dt
     x1_0 = x_start - td.settle_length               # wheel 1 at the start
     travel = (x_end - x_start) + td.settle_length + offsets[-1]
@@ -288,7 +290,6 @@ def simulate_fixed(case: Case, wheel_x, roughness: Roughness | np.ndarray = None
     V = float(case.operation.speed if speed is None else speed)
     Xw = np.atleast_1d(np.asarray(wheel_x, dtype=float))
     nw = Xw.size
-    model = model or track_model(case)
     dt = td.time_step
     a = _broadcast(patch_half_lengths(case), nw)
     if isinstance(roughness, np.ndarray):
@@ -296,17 +297,18 @@ def simulate_fixed(case: Case, wheel_x, roughness: Roughness | np.ndarray = None
             raise InputError(f"roughness: expected shape ({nw}, n_steps + 1), got {roughness.shape}")
         n_steps = roughness.shape[1] - 1
         r = np.asarray(roughness, dtype=float)
-        checks.check_step(case, model, V, dt, None, a)
+        checks.check_step(case, V, dt, None, a)
     else:
         if n_steps is None:
             if duration is None:
                 raise InputError("simulate_fixed: give duration or n_steps")
             n_steps = int(np.ceil(duration / dt - 1e-9))
-        checks.check_step(case, model, V, dt, roughness, a)
+        checks.check_step(case, V, dt, roughness, a)
         t = dt * np.arange(n_steps + 1)
         r = np.stack([sample_roughness(roughness, Xw[i] + V * t, a[i]) for i in range(nw)])
     if n_steps < 1:
         raise InputError("simulate_fixed: need at least one step")
+    model = model or track_model(case)
     origin = model_origin(model, Xw.min(), Xw.max())
     checks.check_span(model, Xw.min() - origin, Xw.max() - origin, "timedomain.model_length",
                       f"wheels at {Xw.min():g}..{Xw.max():g} m")
@@ -340,11 +342,11 @@ def _integrate(case: Case, model: TrackModel, x_local: np.ndarray, speed: float,
     E, g0, g1 = model.discretisation(dt)
     grid = model.grid
     lam = model.eigenvalues
-    phi0 = model.shapes(x_local)                                   # (nw, n_modes)
+    phi0, res0 = grid.interpolate(x_local)                         # as the time loop sees them
     if initial == "static":
         force = load.copy()
         eta = -(phi0.T @ force) / lam
-        ur = np.real((phi0 * model.weights) @ eta) + model.residual(x_local) * force
+        ur = np.real((phi0 * model.weights) @ eta) + res0 * force
         uw = ur + (force / chz) ** (2.0 / 3.0) + r[:, 0]
     elif initial == "rest":
         force = np.zeros(nw)
