@@ -2,6 +2,8 @@
 
 import io
 
+import pytest
+
 from evolve.evolution.progress import Progress
 from evolve.evolution.signals import StopOnSignal
 
@@ -47,4 +49,6 @@ def test_stop_on_signal_records_and_restores():
         assert not stop.requested and stop.exit_status == 0
         signal.raise_signal(signal.SIGTERM)
         assert stop.requested and stop.exit_status == 143
+        with pytest.raises(KeyboardInterrupt):  # a second signal abandons at once
+            signal.raise_signal(signal.SIGINT)
     assert signal.getsignal(signal.SIGTERM) is before

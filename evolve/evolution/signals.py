@@ -2,8 +2,9 @@
 
 Inside :class:`StopOnSignal` the first SIGINT or SIGTERM only records the signal: the
 controller finishes the current passage, writes a checkpoint and exits with
-``128 + signal`` (130 for SIGINT, 143 for SIGTERM). A second signal restores the default
-handlers first, so a third one stops the process at once.
+``128 + signal`` (130 for SIGINT, 143 for SIGTERM). A second signal abandons the current
+passage at once (KeyboardInterrupt, exit 130): the run file keeps its last checkpoint,
+since checkpoints replace the file atomically.
 """
 
 from __future__ import annotations
@@ -33,8 +34,9 @@ class StopOnSignal:
     def _handle(self, signum, frame):
         if self.signum is None:
             self.signum = signum
-        else:  # asked twice: let the next one act immediately
+        else:  # asked twice: abandon the passage now
             self._restore()
+            raise KeyboardInterrupt
 
     def _restore(self):
         for s, h in self._old.items():
