@@ -52,8 +52,9 @@ def run(args) -> int:
     return 0
 
 
-def plot_linear(result, folder: Path) -> list[Path]:
-    """Memo Figs 8-13 analogues: F_d, phi_d and G vs frequency, one figure per wheel."""
+def plot_linear(result, folder: Path, wheels=None) -> list[Path]:
+    """Memo Figs 8-13 analogues: F_d, phi_d and G vs frequency, one figure per wheel
+    (*wheels*: 0-based indices, default all), and the wheel-summed growth vs wavelength."""
     from ..plotting import pyplot, save
 
     plt = pyplot()
@@ -62,7 +63,7 @@ def plot_linear(result, folder: Path) -> list[Path]:
     kmh = result.speed * 3.6
     paths = []
     styles = ["-", "--", "-.", ":"]
-    for w in range(result.growth.shape[1]):
+    for w in range(result.growth.shape[1]) if wheels is None else wheels:
         fig, axes = plt.subplots(3, 1, figsize=(7, 8), sharex=True)
         for p, label in enumerate(result.forces.labels):
             ls = styles[p % len(styles)]
