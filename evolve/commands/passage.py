@@ -1,0 +1,111 @@
+"""``evolve passage CASE -o PASS.h5 [--roughness FILE.csv | --sine LAMBDA,AMPLITUDE] [--plot FILE.png]``.
+
+One time-domain passage of the case's wheels over ``[--x-start, --x-end]`` (default the
+evolution section, ``[0, evolution.section_length]``), with the viscous damping law.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError
+from .common import add_case_arguments, case_from_args, check_output_path
+
+HELP = "time-domain passage of the wheels (moving masses, nonlinear Hertz contact) over a rail section"
+
+
+def add_arguments(p):
+    add_case_arguments(p)
+    p.add_argument("-o", "--output", required=True, metavar="PASS.h5", help="HDF5 result file")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--roughness", metavar="FILE.csv",
+                   help="rail profile, columns position_m,height_m (height positive down)")
+    g.add_argument("--sine", metavar="LAMBDA,AMPLITUDE",
+                   help="sinusoidal roughness r = AMPLITUDE sin(2 pi X / LAMBDA), both in m")
+    p.add_argument("--x-start", type=float, default=0.0, metavar="M",
+                   help="start of the section every wheel traverses (m, default 0)")
+    p.add_argument("--x-end", type=float, default=None, metavar="M",
+                   help="end of the section (m, default evolution.section_length)")
+    p.add_argument("--plot", metavar="FILE.png", help="contact force vs position, all wheels")
+
+
+def parse_sine(text: str):
+    """``"LAMBDA,AMPLITUDE"`` (m, m) -> ``r(X)``; InputError naming ``--sine``."""
+    parts = text.split(",")
+    try:
+        lam, amp = (float(v) for v in parts)
+    except ValueError:
+        raise InputError(f"--sine {text}: expected LAMBDA,AMPLITUDE in m, e.g. 0.05,1e-6") from None
+    if not (np.isfinite(lam) and lam > 0):
+        raise InputError(f"--sine {text}: wavelength must be > 0 m")
+    if not np.isfinite(amp):
+        raise InputError(f"--sine {text}: amplitude must be finite")
+    k = 2 * np.pi / lam
+    return lambda X: amp * np.sin(k * np.asarray(X))
+
+
+def profile_from_file(path: str):
+    """A measured CSV profile on a uniform grid (its smallest sample spacing)."""
+    from ..roughness import read_profile_csv
+    from ..timedomain import Profile
+
+    x, h = read_profile_csv(path)
+    dx = float(np.min(np.diff(x)))
+    n = int(np.floor((x[-1] - x[0]) / dx + 1e-9)) + 1
+    grid = x[0] + dx * np.arange(n)
+    return Profile(x0=float(x[0]), dx=dx, heights=np.interp(grid, x, h))
+
+
+def run(args) -> int:
+    from ..timedomain import simulate_passage, track_model
+    from ..timedomain.output import write_passage_h5
+
+    out = check_output_path(args.output, "-o")
+    if args.plot:
+        check_output_path(args.plot, "--plot")
+    case = case_from_args(args)
+    if args.roughness:
+        rough = profile_from_file(args.roughness)
+    elif args.sine:
+        rough = parse_sine(args.sine)
+    else:
+        rough = None
+    x_end = case.evolution.section_length + args.x_start if args.x_end is None else args.x_end
+    if not x_end > args.x_start:
+        raise InputError(f"--x-end {x_end}: must exceed --x-start {args.x_start}")
+    # refuse bad settings before the (seconds-long) model build
+    from ..timedomain import checks
+    from ..timedomain.passage import patch_half_lengths
+
+    checks.check_step(case, case.operation.speed, case.timedomain.time_step, rough,
+                      patch_half_lengths(case))
+    model = track_model(case)
+    res = simulate_passage(case, rough, x_start=args.x_start, x_end=x_end, model=model)
+    write_passage_h5(res, case, model, out)
+    if args.plot:
+        plot_passage(res, case, args.plot)
+    print(f"{case.name} at {res.speed * 3.6:g} km/h over [{res.x_start:g}, {res.x_end:g}] m, "
+          f"{res.time.size - 1} steps of {res.time_step:g} s, damping law viscous")
+    for i in range(res.n_wheels):
+        X, F = res.path(i)
+        print(f"  wheel {i + 1}: force {F.min() / 1e3:.1f}..{F.max() / 1e3:.1f} kN "
+              f"(mean {F.mean() / 1e3:.2f} kN), contact lost in {int(res.loss_steps[i])} steps")
+    print(f"written {out}")
+    return 0
+
+
+def plot_passage(res, case, path) -> None:
+    """Contact force (kN) vs contact position (m) of every wheel inside the section."""
+    from ..plotting import pyplot, save
+
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for i in range(res.n_wheels):
+        X, F = res.path(i)
+        ax.plot(X, F / 1e3, lw=0.8, label=f"wheel {i + 1}")
+    ax.set_xlabel("contact position X (m)")
+    ax.set_ylabel("contact force (kN)")
+    ax.set_title(f"{case.name}, {res.speed * 3.6:g} km/h, time domain (viscous damping)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    save(fig, path)
