@@ -8,6 +8,8 @@ import numpy as np
 
 from ..errors import InputError
 
+EMPTY_BAND_DB = -100.0  #: dB re 1 um: a band below this level at the start held no roughness
+
 HELP = "plot an evolution run file: profile, spectrogram vs passages, growth per band"
 
 
@@ -83,7 +85,15 @@ def run(args) -> int:
     plotting.save(fig, out / "spectrogram.png")
 
     fig, ax = plt.subplots(figsize=(7, 4))
-    ax.semilogx(d["centre"] * 1e3, d["growth"], "o-", ms=3)
+    lam = d["centre"] * 1e3
+    # a band that held only round-off at the start "grows" by tens of dB per passage while
+    # its absolute level stays negligible: shown apart
+    empty = ~(d["level"][0] > EMPTY_BAND_DB)
+    ax.semilogx(lam, np.where(empty, np.nan, d["growth"]), "o-", ms=3)
+    if empty.any():
+        ax.semilogx(lam[empty], d["growth"][empty], "o", ms=4, mfc="none", color="0.5",
+                    label=f"band below {EMPTY_BAND_DB:g} dB at the start")
+        ax.legend(fontsize=8)
     ax.axhline(0.0, color="k", lw=0.5)
     ax.set_xlabel("wavelength (mm)")
     ax.set_ylabel("growth (dB per simulated passage)")
