@@ -87,21 +87,23 @@ def _solve_contact(d, A, chz, F, delta, nw):
 
 
 @nb.njit(cache=True, fastmath=True)
-def run(E_re, E_im, G0_re, G0_im, G1_re, G1_im,
+def run(E_re, E_im, G1_re, G1_im, H_re, H_im,
         grid_re, grid_im, grid_res, grid_x0, grid_h,
         wheel_x0, speed, dt, n_steps, rough, mass, load, chz,
         eta_re, eta_im, u_w, v_w, force,
         out_force, out_uw, out_ur, out_delta, loss_steps):
-    """Integrate *n_steps* steps; state arrays (``eta``, ``u_w``, ``v_w``, ``force``) updated in place.
+    """Integrate steps 1..*n_steps*; the state arrays are updated in place.
 
-    The modal states are scaled by the mode weights ``w_m`` (``eta~ = w eta``, so that
-    ``u = Re sum phi_m eta~_m``); *G0*, *G1* must be passed multiplied by ``w_m`` too.
-
-    Wheel i sits at ``wheel_x0[i] + speed * t`` (local model coordinate, m). ``rough[i, k]``
-    is the (filtered) roughness under wheel i at step k (m, down positive). Outputs at steps
-    0..n_steps: contact force (N), wheel and rail displacement at the contact (m),
-    compression (m); ``loss_steps[i]`` counts steps with ``F_i = 0``.
-    Returns the largest number of Gauss-Seidel sweeps of the contact solve.
+    The modal state carried is the *predictor* ``eta^_{k+1} = E eta_k + Gamma0 g_k`` (the
+    next state before the next forces are known), scaled by the mode weights ``w_m``
+    (``eta~ = w eta``, so that ``u = Re sum phi_m eta~_m``). On entry it is ``eta^_1``;
+    each step then adds ``Gamma1 g_{k+1}`` and propagates:
+    ``eta^_{k+2} = E eta^_{k+1} + H g_{k+1}``, ``H = E Gamma1 + Gamma0``. *G1* and *H* must be
+    passed multiplied by ``w_m``. Wheel i sits at ``wheel_x0[i] + speed * t`` (local model
+    coordinate, m); ``rough[i, k]`` is the (filtered) roughness under it at step k (m).
+    Outputs at steps 1..n_steps (column 0 is the caller's): contact force (N), wheel and
+    rail displacement at the contact (m), compression (m); ``loss_steps[i]`` counts steps
+    with ``F_i = 0``. Returns the largest number of Gauss-Seidel sweeps of the contact solve.
     """
     nm = E_re.size
     nw = wheel_x0.size
@@ -110,63 +112,24 @@ def run(E_re, E_im, G0_re, G0_im, G1_re, G1_im,
     ph_im = np.zeros((nw, nm))
     ps_re = np.zeros((nw, nm))
     ps_im = np.zeros((nw, nm))
-    g_re = np.zeros(nm)
-    g_im = np.zeros(nm)
     A = np.zeros((nw, nw))
     d = np.zeros(nw)
     upred = np.zeros(nw)
     delta = np.zeros(nw)
     fnew = np.zeros(nw)
-    idx = np.zeros(nw, dtype=np.int64)
-    wts = np.zeros((nw, 4))
     res = np.zeros(nw)
     max_sweeps = 0
-
-    # shapes and generalised force at step 0; initial outputs
     for i in range(nw):
-        j, w0, w1, w2, w3 = _lagrange4(wheel_x0[i], grid_x0, grid_h, ng)
-        res[i] = w0 * grid_res[j] + w1 * grid_res[j + 1] + w2 * grid_res[j + 2] + w3 * grid_res[j + 3]
-        ur = res[i] * force[i]
-        for m in range(nm):
-            pr = w0 * grid_re[j, m] + w1 * grid_re[j + 1, m] + w2 * grid_re[j + 2, m] + w3 * grid_re[j + 3, m]
-            pi = w0 * grid_im[j, m] + w1 * grid_im[j + 1, m] + w2 * grid_im[j + 2, m] + w3 * grid_im[j + 3, m]
-            g_re[m] += pr * force[i]
-            g_im[m] += pi * force[i]
-            ur += pr * eta_re[m] - pi * eta_im[m]
-        out_force[i, 0] = force[i]
-        out_uw[i, 0] = u_w[i]
-        out_ur[i, 0] = ur
-        out_delta[i, 0] = u_w[i] - ur - rough[i, 0]
         delta[i] = max(out_delta[i, 0], 0.0)
-        if force[i] <= 0.0:
-            loss_steps[i] += 1
 
     for k in range(n_steps):
         t1 = (k + 1) * dt
+        # pass 1, per wheel: shapes at the new position, predicted rail displacement,
+        # one-step flexibility G (loops over modes innermost so that they vectorise)
         for i in range(nw):
             j, w0, w1, w2, w3 = _lagrange4(wheel_x0[i] + speed * t1, grid_x0, grid_h, ng)
-            idx[i] = j
-            wts[i, 0] = w0
-            wts[i, 1] = w1
-            wts[i, 2] = w2
-            wts[i, 3] = w3
-            res[i] = w0 * grid_res[j] + w1 * grid_res[j + 1] + w2 * grid_res[j + 2] + w3 * grid_res[j + 3]
-            upred[i] = 0.0
-            for jj in range(nw):
-                A[i, jj] = 0.0
-        # pass 1: predicted modal state, rail displacement, one-step flexibility G
-        # (loops over modes innermost so that they vectorise)
-        for m in range(nm):
-            er = E_re[m] * eta_re[m] - E_im[m] * eta_im[m] + G0_re[m] * g_re[m] - G0_im[m] * g_im[m]
-            ei = E_re[m] * eta_im[m] + E_im[m] * eta_re[m] + G0_re[m] * g_im[m] + G0_im[m] * g_re[m]
-            eta_re[m] = er
-            eta_im[m] = ei
-        for i in range(nw):
-            j = idx[i]
-            w0 = wts[i, 0]
-            w1 = wts[i, 1]
-            w2 = wts[i, 2]
-            w3 = wts[i, 3]
+            res[i] = (w0 * grid_res[j] + w1 * grid_res[j + 1] + w2 * grid_res[j + 2]
+                      + w3 * grid_res[j + 3])
             acc = 0.0
             for m in range(nm):
                 pr = (w0 * grid_re[j, m] + w1 * grid_re[j + 1, m]
@@ -196,21 +159,17 @@ def run(E_re, E_im, G0_re, G0_im, G1_re, G1_im,
         sw = _solve_contact(d, A, chz, fnew, delta, nw)
         if sw > max_sweeps:
             max_sweeps = sw
-        # pass 2: add the new forces to the modes; generalised force for the next step
+        # pass 2: generalised force of the new forces; propagate the predictor one step
         for m in range(nm):
             gr = 0.0
             gi = 0.0
-            er = eta_re[m]
-            ei = eta_im[m]
             for i in range(nw):
-                er += ps_re[i, m] * fnew[i]
-                ei += ps_im[i, m] * fnew[i]
                 gr += ph_re[i, m] * fnew[i]
                 gi += ph_im[i, m] * fnew[i]
-            eta_re[m] = er
-            eta_im[m] = ei
-            g_re[m] = gr
-            g_im[m] = gi
+            er = eta_re[m]
+            ei = eta_im[m]
+            eta_re[m] = E_re[m] * er - E_im[m] * ei + H_re[m] * gr - H_im[m] * gi
+            eta_im[m] = E_re[m] * ei + E_im[m] * er + H_re[m] * gi + H_im[m] * gr
         for i in range(nw):
             ur = upred[i]
             for jj in range(nw):

@@ -358,14 +358,20 @@ def _integrate(case: Case, model: TrackModel, x_local: np.ndarray, speed: float,
     n1 = n_steps + 1
     F, UW, UR, D = (np.empty((nw, n1)) for _ in range(4))
     loss = np.zeros(nw, dtype=np.int64)
+    ur0 = np.real((phi0 * model.weights) @ eta) + res0 * force     # step 0 outputs
+    F[:, 0], UW[:, 0], UR[:, 0] = force, uw, ur0
+    D[:, 0] = uw - ur0 - r[:, 0]
+    loss += force <= 0.0
     w = model.weights
-    eta = eta * w                                                  # weighted modal states
-    eta_re, eta_im = np.ascontiguousarray(eta.real), np.ascontiguousarray(eta.imag)
-    run(E.real.copy(), E.imag.copy(), (w * g0).real, (w * g0).imag, (w * g1).real,
-        (w * g1).imag, grid.values_re, grid.values_im, grid.residual, grid.x0,
-        grid.h, np.ascontiguousarray(x_local, dtype=float), float(speed), float(dt),
-        int(n_steps), np.ascontiguousarray(r), mass, load, chz, eta_re, eta_im,
-        uw.astype(float), vw, force.astype(float), F, UW, UR, D, loss)
+    pred = w * (E * eta + g0 * (phi0.T @ force))                    # weighted predictor eta^_1
+    H = w * (E * g1 + g0)
+    G1 = w * g1
+    eta_re, eta_im = np.ascontiguousarray(pred.real), np.ascontiguousarray(pred.imag)
+    run(E.real.copy(), E.imag.copy(), G1.real.copy(), G1.imag.copy(), H.real.copy(),
+        H.imag.copy(), grid.values_re, grid.values_im, grid.residual, grid.x0, grid.h,
+        np.ascontiguousarray(x_local, dtype=float), float(speed), float(dt), int(n_steps),
+        np.ascontiguousarray(r), mass, load, chz, eta_re, eta_im, uw.astype(float), vw,
+        force.astype(float), F, UW, UR, D, loss)
     if not (np.all(np.isfinite(F)) and np.all(np.isfinite(UW))):
         raise checks.NumericsError("timedomain: the time integration produced non-finite values")
     return dict(force=F, wheel_displacement=UW, rail_displacement=UR, compression=D,
