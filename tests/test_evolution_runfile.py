@@ -63,8 +63,15 @@ def test_run_then_resume_is_bit_identical_to_one_run(tmp_path):
     p0 = open_run(a).profile
     assert not np.allclose(p0 - p0.mean(), 0)  # the profile did evolve
     with h5py.File(a) as fa, h5py.File(b) as fb:
-        for name in ("passage", "traffic_index", "peak_force", "mean_wear", "non_hertzian"):
+        for name in ("passage", "traffic_index", "peak_force", "mean_wear", "non_hertzian",
+                     "shape_increment"):
             assert np.array_equal(fa["summary"][name][...], fb["summary"][name][...])
+        # the largest shape change per passage is recorded, and it is the profile's change
+        inc = fa["summary/shape_increment"][...]
+        snaps = fa["snapshots/profile"][...]
+        step = np.diff(snaps, axis=0)  # two passages between snapshots
+        assert np.all(inc > 0)
+        assert np.max(np.abs(step - step.mean(axis=1, keepdims=True))) <= 2 * inc.max() * (1 + 1e-9)
         assert fa["summary/passage"].shape[0] == 10
         assert np.array_equal(fa["snapshots/passage"][...], [0, 2, 4, 6, 8, 10])
         assert np.array_equal(fa["snapshots/profile"][...], fb["snapshots/profile"][...])

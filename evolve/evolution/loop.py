@@ -88,9 +88,12 @@ def run_passages(path, engine: PassageEngine, profile: np.ndarray, *, passages_d
         if wear.shape != profile.shape:
             raise RuntimeError(f"engine {engine.name}: wear of shape {wear.shape}, "
                                f"profile {profile.shape}")
-        profile = profile + e.wear_scale * wear
+        increment = e.wear_scale * wear
+        profile = profile + increment
         done += 1
-        pending.records.append(PassageRecord(done, cond, summary, time.perf_counter() - t0))
+        shape = float(np.max(np.abs(increment - increment.mean())))
+        pending.records.append(PassageRecord(done, cond, summary, time.perf_counter() - t0,
+                                             shape))
         if done % e.snapshot_interval == 0:
             pending.snapshots.append((done, profile.copy()))
         for h in hooks.passage:

@@ -10,7 +10,8 @@ Layout (``kind = "evolution"``; every dataset has ``units`` and ``description``)
     /state/profile    current profile r (m, positive downwards) after passages_done
     /summary/...      one row per passage: passage, traffic_index, speed, traction,
                       peak_force, mean_force (N), mean_wear (m) per wheel, contact_loss,
-                      full_slip, non_hertzian (steps) per wheel, wall_time (s)
+                      full_slip, non_hertzian (steps) per wheel, wall_time (s),
+                      shape_increment (m)
     /snapshots/...    passage, profile (m) every snapshot_interval passages (and 0),
                       narrow-band psd (m^3 vs wavenumber 1/m), band_level (dB re 1 um vs
                       band_centre m)
@@ -71,6 +72,9 @@ _PER_PASSAGE = {
     "speed": ("f8", "m/s", "vehicle speed"),
     "traction": ("f8", "N", "traction per wheel"),
     "wall_time": ("f8", "s", "computing time of the passage"),
+    "shape_increment": ("f8", "m", "largest change of the profile shape in the passage, "
+                                   "max |wear_scale (wear - mean wear)|: keep it well below "
+                                   "the roughness amplitude (wear_scale is the step in time)"),
 }
 
 
@@ -122,6 +126,7 @@ class PassageRecord:
     condition: TrafficCondition
     summary: PassageSummary
     wall_time: float
+    shape_increment: float = 0.0  #: m, see ``/summary/shape_increment``
 
 
 @dataclass
@@ -373,6 +378,7 @@ def write_checkpoint(path: str | os.PathLike, *, passages_done: int, profile: np
                     "speed": [r.condition.speed for r in recs],
                     "traction": [r.condition.traction for r in recs],
                     "wall_time": [r.wall_time for r in recs],
+                    "shape_increment": [r.shape_increment for r in recs],
                 }
                 for name, values in cols.items():
                     _append(sm[name], np.asarray(values, dtype=sm[name].dtype))
