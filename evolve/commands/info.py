@@ -22,9 +22,11 @@ def run(args) -> int:
     lines = [
         ("file", info["file"]),
         ("case", f"{info['case']} ({info['case_source']})"
-                 + (f", overrides {' '.join(info['case_overrides'])}" if info["case_overrides"] else "")),
+         + (f", overrides {' '.join(info['case_overrides'])}" if info["case_overrides"] else "")),
         ("variant", info["variant"]),
-        ("dynamics", info["dynamics"]),
+        ("dynamics", info["dynamics"] + "".join(
+            f", {k} {v}" for k, v in sorted(info["engine"].items())
+            if k in ("curvature_filter", "path_step", "time_step_max"))),
         ("evolve version", f"{info['evolve_version']} (run-file format {info['runfile_format']})"),
         ("passages", f"{info['passages_done']} of {info['target_passes']} "
                      f"(wear scale {info['wear_scale']:g}: {info['real_passages']:g} real passages)"),
