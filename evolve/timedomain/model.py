@@ -1,8 +1,14 @@
 """Assembled linear track model: modal rail on discrete supports, in its complex eigenbasis.
 
 Degrees of freedom ``q``: the kept simply supported rail modes (:mod:`.modal`, unit modal
-mass) and one vertical displacement per half-sleeper, all down positive. The model spans
-local coordinate ``x in [0, L]`` with supports at ``x_j = (j + 1/2) s``, ``L = N_s s``.
+mass); one residual shape per support, ``rho_j(x) = R(x, x_j)``, the static deflection of the
+truncated rail modes under a unit load at the support (modal truncation augmentation:
+stiffness ``K = R_ss`` in these load-amplitude coordinates, mass from
+the truncated modes, :func:`.modal.residual_mass`; without them the rail is too stiff
+locally at the supports, by the shear flexibility of the missing modes: > 1 dB above the
+sleeper on stiff pads); and one vertical displacement per half-sleeper; all down positive.
+The model spans local coordinate ``x in [0, L]`` with supports at ``x_j = (j + 1/2) s``,
+``L = N_s s``.
 
 Damping is the ``viscous`` law of :mod:`evolve.track.supports` (the only causal one):
 pad dashpot ``pad_damping``, ballast dashpot ``ballast_damping``, rail Kelvin-Voigt
@@ -11,7 +17,7 @@ With ``end_treatment = "damped"`` extra rail-to-ground dashpots at the supports 
 ``end_zone_length`` of each end absorb the waves that would reflect there; their coefficient
 rises quadratically from 0 to ``end_zone_damping`` at the end support.
 
-Equations ``M q'' + C q' + K q = b(x_w) F`` with ``b(x) = [A_r sin(k_r x), 0]``. All of
+Equations ``M q'' + C q' + K q = b(x_w) F`` with ``b(x) = d(x)^T`` (see below). All of
 ``M, C, K`` are symmetric, so the complex modes ``(lambda_m, phi_m)`` of
 ``(lambda^2 M + lambda C + K) phi = 0``, normalised ``phi^T (2 lambda M + C) phi = 1``, give
 
@@ -19,9 +25,10 @@ Equations ``M q'' + C q' + K q = b(x_w) F`` with ``b(x) = [A_r sin(k_r x), 0]``.
 
 over all ``2N`` modes. Only one of each conjugate pair is kept (weight 2, ``q = sum w_m
 Re(phi_m eta_m)``); real (overdamped) modes have weight 1. The rail deflection per modal
-coordinate at ``x`` is ``phi_m(x) = sum_r A_r sin(k_r x) phi_m[r]``. The flexibility of the
-truncated rail modes is added at each load point as the static residual
-:func:`.modal.residual_flexibility`.
+coordinate at ``x`` is ``phi_m(x) = d(x) . phi_m`` with ``d(x)`` the deflection per degree of
+freedom (:meth:`TrackModel.deflection_matrix`). The flexibility of the truncated rail modes
+not carried by the support residual shapes is added at each load point
+(:meth:`TrackModel.residual`).
 """
 
 from __future__ import annotations

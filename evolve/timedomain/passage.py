@@ -210,7 +210,7 @@ def model_origin(model: TrackModel, x_lo: float, x_hi: float) -> float:
 
 def simulate_passage(case: Case, roughness: Roughness = None, *, x_start: float, x_end: float,
                      wheel_positions=None, speed: float | None = None,
-                     model: TrackModel | None = None) -> PassageResult:
+                     model: TrackModel | None = None, check: bool = True) -> PassageResult:
     """Run the wheels of *case* over ``[x_start, x_end]`` (m) at *speed* (m/s, default the case's).
 
     Parameters
@@ -225,6 +225,9 @@ def simulate_passage(case: Case, roughness: Roughness = None, *, x_start: float,
         Wheel spacing (m), wheel 1 first; default ``case.vehicle.wheel_positions``.
     model : TrackModel, optional
         A prebuilt model of *case* (default: :func:`track_model`).
+    check : bool
+        False skips the time-step and band checks of :mod:`.checks` (convergence studies
+        only; the model-length check always applies).
 
     Raises
     ------
@@ -243,7 +246,8 @@ def simulate_passage(case: Case, roughness: Roughness = None, *, x_start: float,
     nw = p.size
     dt = td.time_step
     a = _broadcast(patch_half_lengths(case), nw)
-    checks.check_step(case, V, dt, roughness, a)
+    if check:
+        checks.check_step(case, V, dt, roughness, a)
     model = model or track_model(case)
     dl = V * dt
     x1_0 = x_start - td.settle_length               # wheel 1 at the start
