@@ -13,7 +13,14 @@ and the other wheels ride on the rail as passive mass + contact-spring receptanc
 
     F = -(A_R + diag(alpha_W + alpha_C))^-1 r e_i,   H_i = F_i / r = -[(A_R + D)^-1]_ii
 
-The single-wheel result is ``H = -1 / (alpha_R(x, x) + alpha_W + alpha_C)``. The phase lag of
+The single-wheel result is ``H = -1 / (alpha_R(x, x) + alpha_W + alpha_C)``.
+
+:func:`coherent_forces` goes beyond the memo: every wheel rolls over the *same* sinusoid,
+``r_j = Delta exp(i k d_j)`` with ``k = omega / V`` and ``d_j`` the distance of wheel ``j``
+of wheel ``j`` from wheel 1 along +X, so the passive forces are coherent with the active
+ones; ``H_j = F_j / r_j`` with ``F = -(A_R + D)^-1 r``. This is the linear counterpart of a
+time-domain run over a pure sinusoid, which the memo's active-force model (section 2.3:
+passive forces uncorrelated for real roughness) does not describe. The phase lag of
 the force peak behind the roughness trough is ``phi_d = -arg(H)`` wrapped to ``[0, 360)`` deg;
 a passive track gives ``0 <= phi_d <= 180``.
 """
@@ -126,6 +133,19 @@ def active_forces(case: Case, frequency_hz=None, wheel1_positions=None,
     track : PeriodicTrack, optional
         Default ``PeriodicTrack(case.rail, case.supports)``.
     """
+    freq, pos1, labels = _grid_and_positions(case, frequency_hz, wheel1_positions)
+    sets, rail, total = _interaction_matrices(case, freq, pos1, track)
+    inv = np.linalg.inv(total)
+    transfer = -np.diagonal(inv, axis1=-2, axis2=-1)                    # (n_p, n_f, n_w)
+    wc = total[:, :, 0, 0] - rail[:, :, 0, 0]
+    single = -1.0 / (rail[:, :, 0, 0] + wc)                              # (n_p, n_f)
+    return ForceSpectrum(frequency=freq, wheel1_positions=pos1, labels=labels,
+                         transfer=np.ascontiguousarray(transfer.transpose(0, 2, 1)),
+                         single_wheel=single)
+
+
+def _grid_and_positions(case: Case, frequency_hz, wheel1_positions):
+    """Frequencies (Hz), wheel-1 positions (m) and their labels, defaults from the case."""
     a = case.analysis
     if frequency_hz is None:
         frequency_hz = frequency_grid(a.frequency_min, a.frequency_max, a.frequency_step)
@@ -133,23 +153,45 @@ def active_forces(case: Case, frequency_hz=None, wheel1_positions=None,
     if not np.all(freq > 0):
         raise InputError("frequency: must be > 0 Hz (the wheel mass has no static receptance)")
     if wheel1_positions is None:
-        wheel1_positions = case.wheel1_positions
         labels = wheel1_position_labels(case)
+        wheel1_positions = case.wheel1_positions
     else:
         labels = tuple(f"x={x:g} m" for x in wheel1_positions)
-    pos1 = np.atleast_1d(np.asarray(wheel1_positions, dtype=float))
+    return freq, np.atleast_1d(np.asarray(wheel1_positions, dtype=float)), tuple(labels)
+
+
+def _interaction_matrices(case: Case, freq: np.ndarray, pos1: np.ndarray,
+                          track: PeriodicTrack | None):
+    """Wheel position sets (n_p, n_w), rail receptance matrices and ``A_R + D``
+    (both (n_p, n_f, n_w, n_w))."""
     track = track or PeriodicTrack(case.rail, case.supports)
     omega = TWO_PI * freq
-
     sets = np.stack([wheel_positions(case, p) for p in pos1])          # (n_p, n_w)
     rail = track.receptance_matrices(omega, sets)                      # (n_p, n_f, n_w, n_w)
     wc = (wheel_receptance(np.asarray(case.vehicle.wheel_mass), omega[:, None])
           + contact_receptance(case)[None, :])                          # (n_f, n_w)
     total = rail + wc[None, :, :, None] * np.eye(sets.shape[1])
-    inv = np.linalg.inv(total)
-    transfer = -np.diagonal(inv, axis1=-2, axis2=-1)                    # (n_p, n_f, n_w)
-    single = -1.0 / (rail[:, :, 0, 0] + wc[None, :, 0])                 # (n_p, n_f)
-    return ForceSpectrum(frequency=freq, wheel1_positions=pos1, labels=tuple(labels),
+    return sets, rail, total
+
+
+def coherent_forces(case: Case, frequency_hz=None, wheel1_positions=None,
+                    track: PeriodicTrack | None = None) -> ForceSpectrum:
+    """Contact forces when every wheel rolls over the same sinusoid (module docstring).
+
+    Same arguments and result type as :func:`active_forces`; ``transfer[p, j]`` is
+    ``F_j / r_j``, the force at wheel ``j`` per unit roughness *at wheel j*, for the
+    wavelength ``case.operation.speed / f``.
+    """
+    freq, pos1, labels = _grid_and_positions(case, frequency_hz, wheel1_positions)
+    sets, rail, total = _interaction_matrices(case, freq, pos1, track)
+    d = sets[0] - sets[0, 0]                                            # (n_w,)
+    k = TWO_PI * freq / case.operation.speed                            # (n_f,)
+    r = np.exp(1j * k[:, None] * d[None, :])                            # (n_f, n_w)
+    force = -np.linalg.solve(total, np.broadcast_to(r, total.shape[:-1])[..., None])[..., 0]
+    transfer = force / r[None]                                          # (n_p, n_f, n_w)
+    wc = total[:, :, 0, 0] - rail[:, :, 0, 0]
+    single = -1.0 / (rail[:, :, 0, 0] + wc)
+    return ForceSpectrum(frequency=freq, wheel1_positions=pos1, labels=labels,
                          transfer=np.ascontiguousarray(transfer.transpose(0, 2, 1)),
                          single_wheel=single)
 
