@@ -254,10 +254,63 @@ def section_linear(out: list[str]) -> None:
 
 
 # -- 5. evolution vs linear ---------------------------------------------------------------------
+def section_sine_growth(out: list[str]) -> None:
+    from evolve.evolution.engine import build_engine
+    from evolve.evolution.traffic import resolve_traffic
+    from evolve.interaction import active_forces, coherent_forces
+    from evolve.linear import compute_linear_growth
+
+    out.append("## 5. Time-domain passage over a sinusoid vs the linear model\n")
+    amp, wavelengths = 10e-6, (0.025, 0.040, 0.050, 0.060)
+    common = ['supports.damping_law="viscous"', 'evolution.dynamics="timedomain"',
+              "evolution.section_length=1.2", "evolution.cell_size=0.5e-3",
+              "timedomain.time_step=1.5e-5", 'timedomain.contact_filter="none"',
+              'evolution.curvature_filter="none"', f"analysis.roughness_amplitude_um={amp * 1e6}"]
+    out.append("| wheels | wavelength (mm) | G time domain (1e-6) | G linear, active forces "
+               "(1e-6) | ratio | G linear, coherent forces (1e-6) | ratio |")
+    out.append("|---|---|---|---|---|---|---|")
+    for wheels in ("one", "four"):
+        extra = ["vehicle.wheel_positions=[0.0]"] if wheels == "one" else []
+        case = load_case(CASES / "class87-soft.toml", common + extra)
+        engine = build_engine(case)
+        x = (np.arange(engine.grid.n_cells) + 0.5) * engine.grid.cell_size
+        pos = np.arange(16) * case.supports.spacing / 16
+        for lam in wavelengths:
+            basis = np.exp(-2j * np.pi * x / lam)
+            r = amp * np.sin(2 * np.pi * x / lam)
+            wear, _ = engine.passage(r, resolve_traffic(case)[0])
+            before = abs(np.mean(r * basis))
+            g_td = (abs(np.mean((r + wear) * basis)) - before) / before
+            f = [case.operation.speed / lam]
+            g_a = compute_linear_growth(case, forces=active_forces(case, f, pos)).growth_mean[0]
+            g_c = compute_linear_growth(case, forces=coherent_forces(case, f, pos)).growth_mean[0]
+            out.append(f"| {wheels} | {lam * 1e3:g} | {g_td * 1e6:+.3f} | {g_a * 1e6:+.3f} | "
+                       f"{g_td / g_a:.3f} | {g_c * 1e6:+.3f} | {g_td / g_c:.3f} |")
+    out.append("\n*Growth of a 10 um sinusoid on a periodic 1.2 m section of the soft-pad track "
+               "after one time-domain passage (moving wheels over discrete sleepers, nonlinear "
+               "Hertz springs, the wear kernel on the whole profile), beside the linear model "
+               "averaged over 16 wheel positions in the span, wheel-summed; viscous damping law "
+               "and point contact on both sides.* With one wheel the active force is the whole "
+               "force and the two agree to the percent (the residual is the moving wheel and "
+               "the contact nonlinearity; `tests/test_evolution_vs_linear.py` enforces 4 %). "
+               "With four wheels on a pure sinusoid the passive forces are coherent with the "
+               "active ones, which the memo's model drops (its section 2.3 argues they are "
+               "uncorrelated for real roughness): the active-force model then misses the "
+               "time-domain growth by the factors shown. The coherent linear model "
+               "(`evolve.interaction.coherent_forces`) adds those passive forces but stays "
+               "a stationary-load model and does not reproduce the moving four-wheel result "
+               "either. The likely reason (not yet isolated by a test) is the phase of the "
+               "waves between moving loads: the Doppler change of the bending wavenumber, "
+               "about V/c_g = 1.4 % at 667 Hz and 120 km/h, shifts the phase of a wave "
+               "crossing the 13 m between wheels 1 and 4 by about 0.7 rad, and the weakly "
+               "damped soft-pad rail sums many such reflections. For real, broadband roughness "
+               "the memo's argument applies and the active-force model is the one to use.\n")
+
+
 def section_evolution(out: list[str]) -> None:
     from evolve.compare import compare_run, plot_comparison
 
-    out.append("## 5. Time-domain evolution vs the linear model\n")
+    out.append("## 6. Time-domain evolution of a random profile vs the linear model\n")
     run = REPORT / "quickstart.h5"
     t0 = time.perf_counter()
     run_cli("run", CASES / "quickstart.toml", "-o", run, "--force", "--quiet")
@@ -299,6 +352,7 @@ def main(argv=None) -> int:
     if extra.exists():
         out.append(extra.read_text())
     if not args.quick:
+        section_sine_growth(out)
         section_evolution(out)
     out.append(f"\n_Report generated in {time.perf_counter() - t0:.0f} s._\n")
     (REPORT / "README.md").write_text("\n".join(out))
