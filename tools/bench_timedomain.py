@@ -130,6 +130,19 @@ def main():
         f"per wall s ({nfev} right-hand-side evaluations, status {status})",
         f"ratio engine / solve_ivp: {best / ivp_rate:.0f}x",
     ]
+    # the band the evolution needs at 120 km/h (V/(2a) = 2.6 kHz): cut-off 4 kHz, dt 3.75e-5 s
+    small = load_case(ROOT / "cases" / "class87-soft.toml",
+                      overrides=["timedomain.cutoff_frequency=4000", "timedomain.time_step=3.75e-5"])
+    m2 = track_model(small)
+    simulate_passage(small, rough, x_start=0.0, x_end=0.01, model=m2)
+    w2 = []
+    for _ in range(3):
+        t = time.perf_counter()
+        r2 = simulate_passage(small, rough, x_start=0.0, x_end=3.0, model=m2)
+        w2.append(time.perf_counter() - t)
+    lines.append(f"2.7 kHz band (cut-off 4000 Hz, dt 3.75e-05 s, {m2.n_modes} modes, the smallest "
+                 f"the start-up checks accept at 120 km/h): {r2.time[-1] / min(w2):.2f} simulated s "
+                 f"per wall s")
     print("\n".join(lines))
 
 
