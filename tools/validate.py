@@ -332,6 +332,10 @@ def section_evolution(out: list[str]) -> None:
                "standing at one place in the span, its Hertz springs are nonlinear, all "
                "wavelengths interact, and the profile passes through the contact filter; "
                "short wavelengths below the linear range are kept.\n")
+    out.append(" ".join(fig(f"quickstart/{n}.png") for n in ("profile", "spectrogram", "growth"))
+               + "\n")
+    out.append("*`evolve plot` of the same run: the profile, the 1/3-octave roughness level vs "
+               "passages and wavelength, and the growth per band.*\n")
     run.unlink()
 
 
