@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import InputError
+from .io import read_text
 from .schema import apply_override, field, load_section, parse_override, section_to_dict
 
 KMH = 1.0 / 3.6  #: km/h -> m/s
@@ -343,12 +344,7 @@ def case_from_text(text: str, *, source: str = "<string>",
 def load_case(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Case:
     """Read and validate the case file *path*."""
     p = Path(path)
-    try:
-        text = p.read_text()
-    except FileNotFoundError:
-        raise InputError(f"{p}: case file not found") from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
-        raise InputError(f"{p}: cannot read case file ({exc.__class__.__name__})") from None
+    text = read_text(p, "case file")
     return case_from_text(text, source=str(p), overrides=overrides)
 
 

@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
+from .io import read_text
 
 ROUGHNESS_REFERENCE = 1e-6  #: r0 of the roughness level, m (dB re 1 um)
 THIRD_OCTAVE_HALF = 10.0 ** (1.0 / 20.0)  #: band edge ratio, lambda_c * 10^(+-1/20)
@@ -286,12 +287,7 @@ def read_profile_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     Lines starting with ``#`` and a non-numeric header line are skipped.
     """
     p = Path(path)
-    try:
-        text = p.read_text()
-    except FileNotFoundError:
-        raise InputError(f"{p}: roughness CSV not found") from None
-    except (IsADirectoryError, PermissionError, UnicodeDecodeError) as exc:
-        raise InputError(f"{p}: cannot read roughness CSV ({exc.__class__.__name__})") from None
+    text = read_text(p, "roughness CSV")
     pos, height = [], []
     rows = csv.reader(line for line in text.splitlines() if line.strip() and not line.startswith("#"))
     for lineno, row in enumerate(rows):
