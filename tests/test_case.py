@@ -23,7 +23,7 @@ def test_bundled_cases_hold_reference_set(name, pad):
     assert c.vehicle.static_load == (100e3,) * 4
     assert math.isclose(c.operation.speed, 120 / 3.6)
     assert math.isclose(c.analysis.roughness_amplitude, 10e-6)
-    # k_H = 1.5 C^(2/3) F^(1/3) = 1.5e9 N/m at 100 kN for C = 1e11 N/m^1.5 (method notes)
+    # k_H = 1.5 C^(2/3) F^(1/3) = 1.5e9 N/m at 100 kN for C = 1e11 N/m^1.5 (derivative of the Hertz law)
     assert math.isclose(c.hertz.stiffness(100e3), 1.5e9, rel_tol=1e-12)
     assert c.contact.variant == "memo/memo"
 

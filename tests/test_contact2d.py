@@ -5,7 +5,7 @@ import pytest
 
 from evolve import contact2d as c2
 
-# Reference set (method notes, section 3)
+# Reference set (memo section 4)
 E_PRIME = 210e9 / (1 - 0.3 ** 2)
 B = 8e-3
 MU = 0.3
@@ -22,7 +22,7 @@ def test_half_length_hand_value():
 
 def test_creep_reference_value():
     xi = c2.creep(1e5, 1 / RW, Q, MU, B, E_PRIME)
-    # memo section 4.1: "around 0.1 %"; method notes: 0.096 %
+    # memo section 4.1: "around 0.1 %"; eq. 11 with this set: 0.096 %
     assert round(100 * xi, 3) == 0.096
 
 

@@ -17,7 +17,7 @@ def rail():
 
 
 def test_pinned_pinned_span(rail):
-    # one 0.6 m span, first mode: the pinned-pinned frequency, 1058 Hz (method.md section 4)
+    # one 0.6 m span, first mode: the pinned-pinned frequency, 1058 Hz (closed-form simply supported Timoshenko span)
     m = rail_modes(rail, 0.6, 1200.0)
     assert m.n_modes == 1
     assert m.omega[0] / (2 * np.pi) == pytest.approx(1058.2, abs=0.5)

@@ -1,5 +1,5 @@
 """Time stepping: static equilibrium, steady harmonic response against the frequency-domain
-active force (method.md section 1), sleeper passing, loss of contact, start-up checks."""
+active force (memo eq. 1 with passive wheels), sleeper passing, loss of contact, start-up checks."""
 
 from pathlib import Path
 

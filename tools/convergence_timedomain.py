@@ -7,7 +7,7 @@ Passage study (tables 1-2): the four Class 87 wheels run over [0, 3] m of the so
 patch filter on). One setting varies from the defaults at a time; the error is the RMS of
 the force difference to the finest setting, both low-passed at 5 kHz, divided by the RMS of the
 reference's dynamic force, worst wheel. Model-length study (table 3): the active contact force
-(method.md section 1) from the model's own frequency response, which the harmonic time-stepping
+(memo eq. 1, passive wheels on the rail) from the model's own frequency response, which the harmonic time-stepping
 test matches, against the infinite periodic track, wheel 1 (an end wheel: reflections from the
 model ends reach it unshielded) at a sleeper, 100-2000 Hz, soft pad.
 """

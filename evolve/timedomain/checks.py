@@ -7,8 +7,8 @@ Limits
 ------
 * Band: the highest frequency that matters, ``f_band = cutoff_frequency / CUTOFF_RATIO``,
   must cover ``analysis.frequency_max`` and, with the patch filter, the frequency ``V / (2a)``
-  above which the filter removes the roughness (rail modes kept to 1.5x the band: the
-  method's rule, method.md section 5).
+  above which the filter removes the roughness (rail modes kept to 1.5x the band, the usual
+  rule for modal track models; see tools/report/convergence_timedomain.md).
 * Time step: ``dt <= 1 / (STEPS_PER_PERIOD f_band)`` (contact-force accuracy; the exact
   modal discretisation itself has no stability limit) and the wheel travel per step
   ``V dt`` at most half the filter half length ``a`` (patch) or the profile spacing (none).

@@ -2,7 +2,7 @@
 
 The rail is ``r = Delta sin(k X)`` (m, positive downwards), ``k = 2 pi/lambda``, and the
 normal force ``F = F_s + F_d sin(k X_w - phi_d)`` (N), ``phi_d`` the lag of the force peak
-behind the roughness trough in the wheel's time (method notes, section 1).
+behind the roughness trough in the wheel's time (package conventions, :mod:`evolve`).
 
 Steady state on a periodic domain
 ---------------------------------
