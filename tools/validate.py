@@ -253,6 +253,52 @@ def section_linear(out: list[str]) -> None:
                "flatten the rail.\n")
 
 
+# -- 4b. time-domain model vs frequency-domain model ------------------------------------------
+def section_timedomain(out: list[str]) -> None:
+    from scipy.signal import argrelmin
+
+    from evolve.plotting import pyplot, save
+    from evolve.timedomain import track_model
+    from evolve.track.periodic import PeriodicTrack
+
+    out.append("## 4b. Time-domain track model vs the periodic frequency-domain model\n")
+    plt = pyplot()
+    f = np.arange(50.0, 3000.1, 2.0)
+    w = 2 * np.pi * f
+    figure, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    notes = []
+    for name, ls in (("soft", "-"), ("stiff", "--")):
+        case = load_case(CASES / f"class87-{name}.toml", ['supports.damping_law="viscous"'])
+        model, track = track_model(case), PeriodicTrack(case.rail, case.supports)
+        centre = model.support_x[model.support_x.size // 2]
+        for where, label in ((0.0, "sleeper"), (0.3, "mid-span")):
+            a = model.receptance(w, [centre + where])[:, 0, 0]
+            b = track.receptance(w, where, where)
+            keep = np.ones(f.size, bool)
+            for f0 in f[argrelmin(np.abs(b))[0]]:
+                keep &= np.abs(f - f0) > 0.02 * f0
+            db = 20 * np.log10(np.abs(a) / np.abs(b))
+            notes.append(f"{name} pad at {label}: max {np.max(np.abs(db[keep])):.2f} dB")
+            ax = axes[0 if where == 0 else 1]
+            ax.semilogy(f, np.abs(b), "k" + ls, lw=1, label=f"{name}, periodic (exact)")
+            ax.semilogy(f, np.abs(a), ls, lw=2, alpha=0.6, label=f"{name}, time-domain model")
+            ax.set_ylabel(f"abs(receptance) at {label} (m/N)")
+    axes[0].legend(fontsize=7)
+    axes[1].set_xlabel("frequency (Hz)")
+    figure.suptitle("rail point receptance, viscous damping law, 66 m modal model", fontsize=9)
+    save(figure, REPORT / "timedomain-receptance.png")
+    out.append(fig("timedomain-receptance.png") + "\n")
+    out.append("*Point receptance of the state-space model (simply supported Timoshenko modes "
+               "to 7.5 kHz, static residual flexibility, damped end zones) beside the exact "
+               "infinite periodic track, both with the viscous damping law. Largest difference "
+               "from 50 Hz to 3 kHz outside +-2 % bands around anti-resonances: "
+               + "; ".join(notes) + " (the tests require < 1 dB).* The contact forces of the "
+               "time-stepped model with fixed wheels match the frequency-domain active forces "
+               "within 5 % and 5 deg from 100 Hz to 2 kHz (tests); the time step, mode cut-off "
+               "and model length were chosen from the study in "
+               "[convergence_timedomain.md](convergence_timedomain.md).\n")
+
+
 # -- 5. evolution vs linear ---------------------------------------------------------------------
 def section_sine_growth(out: list[str]) -> None:
     from evolve.evolution.engine import build_engine
@@ -332,6 +378,31 @@ def section_evolution(out: list[str]) -> None:
                "standing at one place in the span, its Hertz springs are nonlinear, all "
                "wavelengths interact, and the profile passes through the contact filter; "
                "short wavelengths below the linear range are kept.\n")
+    from evolve.contact2d import half_length
+
+    case = load_case(CASES / "quickstart.toml")
+    patch = 2 * half_length(max(case.vehicle.static_load), 1 / case.vehicle.wheel_radius,
+                            case.contact.half_width, case.contact.plane_strain_modulus)
+    grid = 4 * case.evolution.cell_size
+    fine = np.isfinite(cmp.run_growth) & (cmp.band_centre < grid)
+    ok = np.isfinite(cmp.run_growth) & (cmp.band_centre >= grid)
+    j = int(np.argmax(np.where(ok, cmp.run_growth, -np.inf)))
+    lam_fast = cmp.band_centre[j]
+    if fine.any():
+        out.append(f"Bands shorter than four cells ({grid * 1e3:g} mm) grow by up to "
+                   f"{cmp.run_growth[fine].max():+.2f} dB per passage from a level near "
+                   "nothing: most likely grid-scale roughness from the cell deposition and the "
+                   "curvature stencil, "
+                   "not physics.")
+    out.append(f"Above that, the fastest-growing band of the run is {lam_fast * 1e3:.1f} mm "
+               f"({cmp.run_growth[j]:+.2f} dB per simulated passage). "
+               + (f"That is shorter than the contact patch (2a = {patch * 1e3:.1f} mm at the "
+                  "static load), where the 2D quasi-static Hertz contact of the wear kernel is "
+                  "outside its range of validity (the kernel counts such steps as long-patch "
+                  "steps): treat growth there as a limitation of the contact model, not a "
+                  "prediction." if lam_fast < patch else
+                  "It lies within the range where the 2D Hertz contact of the wear kernel "
+                  "applies.") + "\n")
     out.append(" ".join(fig(f"quickstart/{n}.png") for n in ("profile", "spectrogram", "growth"))
                + "\n")
     out.append("*`evolve plot` of the same run: the profile, the 1/3-octave roughness level vs "
@@ -350,11 +421,9 @@ def main(argv=None) -> int:
            f"{platform.system()} {platform.machine()}, Python {platform.python_version()}. "
            "Every number below is computed by the script; figures are written beside this "
            "file.\n"]
-    for section in (section_track, section_forces, section_sinusoid, section_linear):
+    for section in (section_track, section_forces, section_sinusoid, section_linear,
+                    section_timedomain):
         section(out)
-    extra = ROOT / "tools" / "report" / "timedomain.md"
-    if extra.exists():
-        out.append(extra.read_text())
     if not args.quick:
         section_sine_growth(out)
         section_evolution(out)
