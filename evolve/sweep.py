@@ -133,14 +133,23 @@ def load_sweep(path: str | Path) -> Sweep:
 
 
 def point_is_done(path: Path, fingerprint: str) -> bool:
-    """True if *path* is a complete result of the case with *fingerprint*."""
+    """True if *path* is a complete result of the case with *fingerprint*.
+
+    A linear file is complete once it exists (it is written atomically); an evolution run
+    file when it holds its target number of passages.
+    """
     import h5py
 
     if not path.exists():
         return False
     try:
         with h5py.File(path, "r") as f:
-            return f.attrs.get("case_fingerprint") == fingerprint and bool(f.attrs.get("complete", True))
+            a = f.attrs
+            if a.get("case_fingerprint") != fingerprint:
+                return False
+            if a.get("kind") == "evolution":
+                return int(a.get("passages_done", 0)) >= int(a.get("target_passes", 1))
+            return True
     except OSError:
         return False
 
@@ -173,7 +182,11 @@ def _read_summary(path: Path) -> dict:
     import h5py
 
     with h5py.File(path, "r") as f:
-        raw = f.attrs.get("summary_json")
+        kind, raw = f.attrs.get("kind"), f.attrs.get("summary_json")
+    if kind == "evolution":
+        from .evolution.api import evolution_summary
+
+        return evolution_summary(path)
     return json.loads(raw) if raw else {}
 
 

@@ -112,3 +112,26 @@ def test_failed_point_is_reported_and_others_finish(tmp_path, capsys):
     assert rc == 1
     assert [r["status"] for r in table[:6]] == ["done"] * 6
     assert table[6]["status"] == "failed" and "EdgeRegimeError" in table[6]["error"]
+
+
+def test_evolution_sweep_runs_and_resumes(tmp_path):
+    p = tmp_path / "evo.toml"
+    p.write_text(f"""
+[sweep]
+base = "{CASES / 'quickstart.toml'}"
+kind = "evolution"
+passes = 4
+[grid]
+"evolution.dynamics" = ["quasistatic"]
+"evolution.section_length" = [0.5]
+"contact.friction" = [0.3, 0.4]
+""")
+    sweep = load_sweep(p)
+    out = tmp_path / "o"
+    rows = run_sweep(sweep, out, n_workers=2, log=lambda m: None)
+    assert [r["status"] for r in rows] == ["done", "done"]
+    assert all(r["passages_done"] == 4 and r["dominant_wavelength_m"] > 0 for r in rows)
+    assert rows[0]["growth"] != rows[1]["growth"]          # friction changes the wear
+    again = run_sweep(sweep, out, n_workers=1, log=lambda m: None)
+    assert [r["status"] for r in again] == ["skipped (done)"] * 2
+    assert [r["growth"] for r in again] == [r["growth"] for r in rows]

@@ -1,0 +1,66 @@
+"""Programmatic evolution runs (used by sweeps): run a case into a run file, summarise it."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..case import Case
+
+
+def run_evolution(case: Case, path, *, passes: int | None = None, force: bool = True):
+    """Run ``passes`` (default ``evolution.passes``) passages of *case* into run file *path*.
+
+    No signal handling and no progress output: a caller (a sweep worker) owns those.
+    Returns the loop result.
+    """
+    from .engine import build_engine
+    from .initial import evolution_grid, initial_profile
+    from .loop import run_passages
+    from .runfile import create_run_file, run_lock
+
+    n = passes or case.evolution.passes
+    grid = evolution_grid(case)
+    profile = initial_profile(case, grid)
+    engine = build_engine(case, grid)
+    with run_lock(path):
+        create_run_file(path, case, profile, engine_attrs=engine.describe(), target_passes=n,
+                        force=force)
+        return run_passages(path, engine, profile, passages_done=0, target=n)
+
+
+def evolution_summary(path) -> dict:
+    """Dominant band of a run: the largest growth among the bands the 2D contact resolves.
+
+    Bands shorter than the contact patch (``2a`` at the largest static load) or than four
+    cells are left out (outside the wear kernel's range of validity, or grid scale). Growth
+    is given in dB per *real* passage (per simulated passage / ``wear_scale``).
+    """
+    import h5py
+
+    from ..contact2d import half_length
+    from .runfile import open_run
+
+    state = open_run(path, verify=False, check_version=False)
+    case = state.case
+    c = case.contact
+    patch = 2 * half_length(max(case.vehicle.static_load), 1 / case.vehicle.wheel_radius,
+                            c.half_width, c.plane_strain_modulus)
+    with h5py.File(state.path, "r") as f:
+        centre = f["snapshots/band_centre"][...]
+        rate = f["growth/rate"][...]
+    wear_scale = float(state.attrs.get("wear_scale", case.evolution.wear_scale))
+    ok = np.isfinite(rate) & (centre >= patch) & (centre >= 4 * case.evolution.cell_size)
+    out = {"case": case.name, "variant": c.variant, "passages_done": state.passages_done,
+           "wear_scale": wear_scale, "growth_units": "dB per real passage (1/3-octave band)"}
+    if not ok.any():
+        return out | {"dominant_wavelength_m": None, "dominant_frequency_hz": None, "growth": None}
+    j = int(np.argmax(np.where(ok, rate, -np.inf)))
+    return out | {"dominant_wavelength_m": float(centre[j]),
+                  "dominant_frequency_hz": float(case.operation.speed / centre[j]),
+                  "growth": float(rate[j] / wear_scale)}
+
+
+def run_evolution_point(case: Case, path, *, passes: int | None = None) -> dict:
+    """Run *case* into *path* and return :func:`evolution_summary` (a sweep point)."""
+    run_evolution(case, path, passes=passes)
+    return evolution_summary(path)
