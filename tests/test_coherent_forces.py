@@ -39,3 +39,30 @@ def test_coherent_is_superposition_of_single_roughness_responses():
     a = np.abs(active_forces(soft, [916.0], [0.0]).transfer)
     c = np.abs(coherent_forces(soft, [916.0], [0.0]).transfer)
     assert np.max(np.abs(20 * np.log10(c / a))) > 1.0
+
+
+def test_time_domain_fixed_wheels_on_one_sinusoid_match_coherent_forces():
+    """Four fixed wheels, the same sinusoid moving under all of them: the time-stepped
+    forces equal the coherent frequency-domain forces (and not the active ones)."""
+    from evolve.timedomain import simulate_fixed, track_model
+
+    case = load_case(CASES / "class87-soft.toml", ['supports.damping_law="viscous"'])
+    model = track_model(case)
+    d = np.asarray(case.vehicle.wheel_positions) - case.vehicle.wheel_positions[0]
+    amp, dt, T = 1e-6, case.timedomain.time_step, 0.2
+    t = dt * np.arange(int(round(T / dt)) + 1)
+    sel = t >= T - 0.05
+    for x1, f in ((0.0, 667.0), (0.3, 916.0)):
+        k = 2 * np.pi * f / case.operation.speed
+        r = amp * np.sin(2 * np.pi * f * t[None, :] + k * d[:, None])
+        res = simulate_fixed(case, x1 + d, r, model=model)
+        assert res.loss_steps.sum() == 0
+        basis = np.stack([np.ones(sel.sum()), np.sin(2 * np.pi * f * t[sel]),
+                          np.cos(2 * np.pi * f * t[sel])], 1)
+        c = np.linalg.lstsq(basis, res.force[:, sel].T, rcond=None)[0]
+        h_time = (c[1] + 1j * c[2]) / amp / np.exp(1j * k * d)
+        coh = coherent_forces(case, [f], [x1]).transfer[0, :, 0]
+        act = active_forces(case, [f], [x1]).transfer[0, :, 0]
+        np.testing.assert_allclose(np.abs(h_time / coh), 1.0, atol=0.03)
+        assert np.max(np.abs(np.degrees(np.angle(h_time / coh)))) < 2.0
+        assert np.min(np.abs(h_time / act)) > 1.15       # the passive forces matter here

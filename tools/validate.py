@@ -343,13 +343,15 @@ def section_sine_growth(out: list[str]) -> None:
                "active ones, which the memo's model drops (its section 2.3 argues they are "
                "uncorrelated for real roughness): the active-force model then misses the "
                "time-domain growth by the factors shown. The coherent linear model "
-               "(`evolve.interaction.coherent_forces`) adds those passive forces but stays "
-               "a stationary-load model and does not reproduce the moving four-wheel result "
-               "either. The likely reason (not yet isolated by a test) is the phase of the "
-               "waves between moving loads: the Doppler change of the bending wavenumber, "
-               "about V/c_g = 1.4 % at 667 Hz and 120 km/h, shifts the phase of a wave "
-               "crossing the 13 m between wheels 1 and 4 by about 0.7 rad, and the weakly "
-               "damped soft-pad rail sums many such reflections. For real, broadband roughness "
+               "(`evolve.interaction.coherent_forces`) adds those passive forces; with the four "
+               "wheels held fixed and the same sinusoid moving under them, the time-stepped "
+               "forces match it to about 1 % and 1 deg (`tests/test_coherent_forces.py`), so "
+               "the remaining gap between the time-domain and coherent columns comes from the "
+               "motion of the loads. "
+               "A likely mechanism is the Doppler change of the bending wavenumber, about "
+               "V/c_g = 1.4 % at 667 Hz and 120 km/h, which shifts the phase of a wave crossing "
+               "the 13 m between wheels 1 and 4 by about 0.7 rad in a weakly damped soft-pad "
+               "rail that sums many reflections. For real, broadband roughness "
                "the memo's argument applies and the active-force model is the one to use.\n")
 
 
