@@ -221,7 +221,9 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, *, scheduler: str | None = None
     if scheduler is None:
         cluster = LocalCluster(n_workers=n_workers or min(len(todo), os.cpu_count() or 1),
                                threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR,
+                               # point failures come back through their futures; the
+                               # workers' own logs only add shutdown noise on the terminal
+                               dashboard_address=None, silence_logs=logging.CRITICAL,
                                # one numba thread per single-threaded worker process: the
                                # cores are shared out by processes, not oversubscribed
                                env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
