@@ -74,7 +74,9 @@ class Supports:
 class Vehicle:
     """Wheels on one rail. Scalars for mass/load apply to every wheel."""
 
-    wheel_positions: tuple[float, ...] = field(unit="m", doc="along the rail, wheel 1 first, increasing")
+    wheel_positions: tuple[float, ...] = field(
+        unit="m", doc="distance of each wheel behind the leading wheel 1 (increasing); in the "
+                      "time domain wheel i runs at X_1 - (p_i - p_1), the vehicle moving to +X")
     wheel_mass: tuple[float, ...] = field(unit="kg", check="positive", doc="unsprung mass per wheel")
     static_load: tuple[float, ...] = field(unit="N", check="positive", doc="per wheel")
     wheel_radius: float = field(unit="m", check="positive")
