@@ -67,23 +67,23 @@ def test_sweep_runs_resumes_and_survives_a_killed_worker(tmp_path):
         th = threading.Thread(target=lambda: result.update(
             rows=run_sweep(sweep, out, scheduler=cluster.scheduler_address, log=lambda m: None)))
         th.start()
-        killed = None
+        killed, max_busy = None, 0
         deadline = time.time() + 120
         while killed is None and time.time() < deadline and th.is_alive():
             busy = [w for w, keys in client.processing().items() if keys]
-            if busy:
+            max_busy = max(max_busy, len(busy))
+            if len(busy) == 2:       # both cores at work: kill one worker mid-point
                 pid = client.run(os.getpid, workers=[busy[0]])[busy[0]]
                 os.kill(pid, signal.SIGKILL)
                 killed = pid
-            time.sleep(0.2)
+            time.sleep(0.1)
         th.join(300)
     finally:
         client.close()
         cluster.close()
-    assert killed is not None, "no running point was seen to kill"
+    assert max_busy == 2 and killed is not None, "two points never ran at once"
     rows = result["rows"]
-    assert [r["status"] for r in rows] == ["done"] * 6
-    assert len({r["worker_pid"] for r in rows} - {killed}) >= 2  # both cores were used
+    assert [r["status"] for r in rows] == ["done"] * 6      # the killed point was retried
     assert len(list(out.glob("p*.h5"))) == 6
     table = _rows(out)
     assert [r["status"] for r in table] == ["done"] * 6
