@@ -38,6 +38,7 @@ class Comparison:
     passages_done: int
     speeds: tuple[float, ...]      #: m/s, traffic entries
     shares: tuple[float, ...]
+    damping_law: str = "hysteretic"  #: of the linear model (the run's)
 
     @property
     def common(self) -> np.ndarray:
@@ -48,7 +49,7 @@ class Comparison:
         ok = self.common
         n = int(ok.sum())
         out = {"bands_compared": n, "passages_done": self.passages_done,
-               "wear_scale": self.wear_scale}
+               "wear_scale": self.wear_scale, "linear_damping_law": self.damping_law}
         if n < 2:
             out.update(correlation=None, sign_agreement=None, linear_peak_wavelength_m=None,
                        run_peak_wavelength_m=None, ratio_at_linear_peak=None)
@@ -94,6 +95,11 @@ def band_average_db(wavelength, growth, band_centre, wear_scale: float = 1.0) ->
 def _same_physics(run_case, linear_attrs, where: str) -> None:
     theirs = json.loads(linear_attrs["case_json"])
     mine = run_case.to_dict()
+    law, their_law = mine["supports"]["damping_law"], theirs["supports"]["damping_law"]
+    if law != their_law:
+        raise InputError(f"--linear {where}: computed with supports.damping_law = {their_law!r}; "
+                         f"this run needs {law!r} (rerun evolve linear with --set "
+                         f"supports.damping_law=\"{law}\")")
     for key in _PHYSICS:
         if theirs.get(key) != mine.get(key):
             raise InputError(f"--linear {where}: its case differs from the run's in [{key}]")
@@ -106,7 +112,9 @@ def compare_run(run_path, linear_path=None) -> Comparison:
 
     The linear model is computed for each traffic entry of the run's case (speed and
     traction), unless *linear_path* (an ``evolve linear`` file of the same case) is given;
-    that is only possible for a run with one traffic condition.
+    that is only possible for a run with one traffic condition. The linear model uses the
+    damping law the run's dynamics used: ``viscous`` for a time-domain run (the time-domain
+    model has no other), the case's own law for a quasistatic one.
     """
     import dataclasses
 
@@ -122,6 +130,8 @@ def compare_run(run_path, linear_path=None) -> Comparison:
         centres = f["snapshots/band_centre"][...]
         run_growth = f["growth/rate"][...]
     wear_scale = float(state.attrs.get("wear_scale", case.evolution.wear_scale))
+    if state.attrs.get("dynamics") == "timedomain":
+        case = case.with_overrides(['supports.damping_law="viscous"'])
     traffic = resolve_traffic(case)
     if linear_path is not None:
         if len(traffic) != 1:
@@ -143,6 +153,7 @@ def compare_run(run_path, linear_path=None) -> Comparison:
             linear += t.share * band_average_db(lg.wavelength, lg.growth_mean, centres, wear_scale)
     return Comparison(band_centre=centres, run_growth=run_growth, linear_growth=linear,
                       wear_scale=wear_scale, passages_done=state.passages_done,
+                      damping_law=case.supports.damping_law,
                       speeds=tuple(t.speed for t in traffic),
                       shares=tuple(t.share for t in traffic))
 

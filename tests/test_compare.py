@@ -46,8 +46,28 @@ def test_compare_cli_on_a_short_run(tmp_path, capsys):
     assert d["metrics"]["bands_compared"] >= 3 and (tmp_path / "c.png").exists()
     lin = tmp_path / "l.h5"
     assert main(["linear", str(CASES / "class87-stiff.toml"), "-o", str(lin),
+                 "--set", 'supports.damping_law="viscous"',
                  "--set", "analysis.frequency_min=900", "--set", "analysis.frequency_max=950",
                  "--set", "analysis.frequency_step=10"]) == 0
     capsys.readouterr()
     assert main(["compare", str(run), "--linear", str(lin)]) == 2
     assert "differs from the run's in [supports]" in capsys.readouterr().err
+
+
+def test_time_domain_run_is_compared_with_the_viscous_linear_model(tmp_path, capsys):
+    run, lin = tmp_path / "td.h5", tmp_path / "l.h5"
+    sets = ["--set", "evolution.section_length=0.6", "--set", "analysis.frequency_min=500",
+            "--set", "analysis.frequency_max=1500", "--set", "analysis.frequency_step=10"]
+    assert main(["run", str(CASES / "quickstart.toml"), "-o", str(run), "--passes", "4",
+                 "--quiet", *sets, "--set", 'supports.damping_law="hysteretic"']) == 0
+    assert main(["compare", str(run), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["metrics"]["linear_damping_law"] == "viscous"
+    assert main(["linear", str(CASES / "quickstart.toml"), "-o", str(lin), *sets,
+                 "--set", 'supports.damping_law="hysteretic"']) == 0
+    capsys.readouterr()
+    assert main(["compare", str(run), "--linear", str(lin)]) == 2
+    assert "needs 'viscous'" in capsys.readouterr().err
+    # the same physics with the viscous law (the run's own file says hysteretic) is accepted
+    assert main(["linear", str(CASES / "quickstart.toml"), "-o", str(lin), *sets,
+                 "--set", 'supports.damping_law="viscous"']) == 0
+    assert main(["compare", str(run), "--linear", str(lin)]) == 0
