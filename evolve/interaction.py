@@ -16,8 +16,8 @@ and the other wheels ride on the rail as passive mass + contact-spring receptanc
 The single-wheel result is ``H = -1 / (alpha_R(x, x) + alpha_W + alpha_C)``.
 
 :func:`coherent_forces` goes beyond the memo: every wheel rolls over the *same* sinusoid,
-``r_j = Delta exp(i k d_j)`` with ``k = omega / V`` and ``d_j`` the distance of wheel ``j``
-of wheel ``j`` from wheel 1 along +X, so the passive forces are coherent with the active
+``r_j = Delta exp(i k (X_j - X_1))`` with ``k = omega / V`` (``X_j - X_1 = -(p_j - p_1)``: the
+trailing wheels are behind wheel 1), so the passive forces are coherent with the active
 ones; ``H_j = F_j / r_j`` with ``F = -(A_R + D)^-1 r``. This is the linear counterpart of a
 time-domain run over a pure sinusoid, which the memo's active-force model (section 2.3:
 passive forces uncorrelated for real roughness) does not describe. The phase lag of
@@ -36,6 +36,7 @@ from .errors import InputError
 from .track.periodic import PeriodicTrack
 
 TWO_PI = 2.0 * np.pi
+MAX_FREQUENCIES = 200_000  #: points of one frequency grid (memory bound)
 
 
 def wheel_receptance(wheel_mass, omega) -> np.ndarray:
@@ -55,9 +56,13 @@ def phase_lag_deg(transfer) -> np.ndarray:
 
 
 def wheel_positions(case: Case, wheel1_position: float) -> np.ndarray:
-    """Positions (m from a sleeper) of all wheels when wheel 1 is at *wheel1_position*."""
+    """Positions (m from a sleeper) of all wheels when wheel 1 is at *wheel1_position*.
+
+    Wheel 1 leads (the vehicle moves to +X): wheel ``i`` is ``p_i - p_1`` behind it, as in
+    the time-domain model.
+    """
     p = np.asarray(case.vehicle.wheel_positions, dtype=float)
-    return wheel1_position + p - p[0]
+    return wheel1_position - (p - p[0])
 
 
 @dataclass(frozen=True)
@@ -109,6 +114,8 @@ def frequency_grid(fmin: float, fmax: float, df: float) -> np.ndarray:
     """``fmin, fmin + df, ... <= fmax`` (Hz); InputError for a bad range."""
     if not (np.isfinite(fmin) and fmin > 0):
         raise InputError(f"--fmin {fmin}: must be > 0")
+    if not (np.isfinite(fmax) and np.isfinite(df)):
+        raise InputError(f"--fmax {fmax} / --df {df}: must be finite")
     if not fmax > fmin:
         raise InputError(f"--fmax {fmax}: must exceed --fmin {fmin}")
     if not df > 0:
@@ -116,6 +123,9 @@ def frequency_grid(fmin: float, fmax: float, df: float) -> np.ndarray:
     if df > fmax - fmin:
         raise InputError(f"--df {df}: larger than the frequency range {fmin}-{fmax} Hz")
     n = int(np.floor((fmax - fmin) / df + 1e-9)) + 1
+    if n > MAX_FREQUENCIES:
+        raise InputError(f"--df {df}: {n} frequencies from {fmin} to {fmax} Hz "
+                         f"(at most {MAX_FREQUENCIES})")
     return fmin + df * np.arange(n)
 
 
@@ -134,11 +144,10 @@ def active_forces(case: Case, frequency_hz=None, wheel1_positions=None,
         Default ``PeriodicTrack(case.rail, case.supports)``.
     """
     freq, pos1, labels = _grid_and_positions(case, frequency_hz, wheel1_positions)
-    sets, rail, total = _interaction_matrices(case, freq, pos1, track)
+    sets, total = _interaction_matrices(case, freq, pos1, track)
     inv = np.linalg.inv(total)
     transfer = -np.diagonal(inv, axis1=-2, axis2=-1)                    # (n_p, n_f, n_w)
-    wc = total[:, :, 0, 0] - rail[:, :, 0, 0]
-    single = -1.0 / (rail[:, :, 0, 0] + wc)                              # (n_p, n_f)
+    single = -1.0 / total[:, :, 0, 0]                                    # wheel 1 alone
     return ForceSpectrum(frequency=freq, wheel1_positions=pos1, labels=labels,
                          transfer=np.ascontiguousarray(transfer.transpose(0, 2, 1)),
                          single_wheel=single)
@@ -154,16 +163,17 @@ def _grid_and_positions(case: Case, frequency_hz, wheel1_positions):
         raise InputError("frequency: must be > 0 Hz (the wheel mass has no static receptance)")
     if wheel1_positions is None:
         labels = wheel1_position_labels(case)
-        wheel1_positions = case.wheel1_positions
+        pos = np.asarray(case.wheel1_positions, dtype=float)
     else:
-        labels = tuple(f"x={x:g} m" for x in wheel1_positions)
-    return freq, np.atleast_1d(np.asarray(wheel1_positions, dtype=float)), tuple(labels)
+        pos = np.atleast_1d(np.asarray(wheel1_positions, dtype=float))
+        labels = tuple(f"x={x:g} m" for x in pos)
+    return freq, pos, tuple(labels)
 
 
 def _interaction_matrices(case: Case, freq: np.ndarray, pos1: np.ndarray,
                           track: PeriodicTrack | None):
-    """Wheel position sets (n_p, n_w), rail receptance matrices and ``A_R + D``
-    (both (n_p, n_f, n_w, n_w))."""
+    """Wheel position sets (n_p, n_w) and ``A_R + diag(alpha_W + alpha_C)``
+    (n_p, n_f, n_w, n_w)."""
     track = track or PeriodicTrack(case.rail, case.supports)
     omega = TWO_PI * freq
     sets = np.stack([wheel_positions(case, p) for p in pos1])          # (n_p, n_w)
@@ -171,7 +181,7 @@ def _interaction_matrices(case: Case, freq: np.ndarray, pos1: np.ndarray,
     wc = (wheel_receptance(np.asarray(case.vehicle.wheel_mass), omega[:, None])
           + contact_receptance(case)[None, :])                          # (n_f, n_w)
     total = rail + wc[None, :, :, None] * np.eye(sets.shape[1])
-    return sets, rail, total
+    return sets, total
 
 
 def coherent_forces(case: Case, frequency_hz=None, wheel1_positions=None,
@@ -183,14 +193,13 @@ def coherent_forces(case: Case, frequency_hz=None, wheel1_positions=None,
     wavelength ``case.operation.speed / f``.
     """
     freq, pos1, labels = _grid_and_positions(case, frequency_hz, wheel1_positions)
-    sets, rail, total = _interaction_matrices(case, freq, pos1, track)
-    d = sets[0] - sets[0, 0]                                            # (n_w,)
+    sets, total = _interaction_matrices(case, freq, pos1, track)
+    d = sets[0] - sets[0, 0]                                            # X_j - X_1 (n_w,)
     k = TWO_PI * freq / case.operation.speed                            # (n_f,)
     r = np.exp(1j * k[:, None] * d[None, :])                            # (n_f, n_w)
     force = -np.linalg.solve(total, np.broadcast_to(r, total.shape[:-1])[..., None])[..., 0]
     transfer = force / r[None]                                          # (n_p, n_f, n_w)
-    wc = total[:, :, 0, 0] - rail[:, :, 0, 0]
-    single = -1.0 / (rail[:, :, 0, 0] + wc)
+    single = -1.0 / total[:, :, 0, 0]
     return ForceSpectrum(frequency=freq, wheel1_positions=pos1, labels=labels,
                          transfer=np.ascontiguousarray(transfer.transpose(0, 2, 1)),
                          single_wheel=single)

@@ -48,7 +48,8 @@ def test_time_domain_fixed_wheels_on_one_sinusoid_match_coherent_forces():
 
     case = load_case(CASES / "class87-soft.toml", ['supports.damping_law="viscous"'])
     model = track_model(case)
-    d = np.asarray(case.vehicle.wheel_positions) - case.vehicle.wheel_positions[0]
+    # wheel 1 leads: X_j - X_1 = -(p_j - p_1)
+    d = -(np.asarray(case.vehicle.wheel_positions) - case.vehicle.wheel_positions[0])
     amp, dt, T = 1e-6, case.timedomain.time_step, 0.2
     t = dt * np.arange(int(round(T / dt)) + 1)
     sel = t >= T - 0.05

@@ -35,7 +35,8 @@ def test_component_receptances():
 
 def test_wheel_positions_follow_wheel_one():
     c = case("soft")
-    assert wheel_positions(c, 0.3) == pytest.approx([0.3, 3.58, 10.28, 13.56])
+    # wheel 1 leads (travel to +X): the others trail it
+    assert wheel_positions(c, 0.3) == pytest.approx([0.3, -2.98, -9.68, -12.96])
 
 
 def test_default_grid_and_shapes(forces):
@@ -112,7 +113,7 @@ def _wheel2_vs_wheel1_rms_db(pad):
     c = case(pad)
     pos = np.asarray(c.wheel1_positions)
     a1 = active_forces(c).amplitude()[:, 0]
-    a2 = active_forces(c, wheel1_positions=pos - c.vehicle.wheel_positions[1]).amplitude()[:, 1]
+    a2 = active_forces(c, wheel1_positions=pos + c.vehicle.wheel_positions[1]).amplitude()[:, 1]
     d = 20 * np.log10(a2 / a1)
     return np.sqrt(np.mean(d ** 2, axis=1))
 

@@ -45,10 +45,15 @@ def _lagrange4(x, x0, h, n):
     return j, w0, w1, w2, w3
 
 
+#: Gauss-Seidel sweeps over the wheels before a step's contact solve counts as failed
+MAX_CONTACT_SWEEPS = 60
+
+
 @nb.njit(cache=True)
 def _solve_contact(d, A, chz, F, delta, nw):
-    """Solve ``F_i = chz_i max(d_i - sum_j A_ij F_j, 0)^1.5`` in place; returns sweeps used."""
-    for sweep in range(1, 60):
+    """Solve ``F_i = chz_i max(d_i - sum_j A_ij F_j, 0)^1.5`` in place; returns sweeps used
+    (``MAX_CONTACT_SWEEPS`` when it did not converge)."""
+    for sweep in range(1, MAX_CONTACT_SWEEPS):
         change = 0.0
         scale = 0.0
         for i in range(nw):
@@ -83,7 +88,7 @@ def _solve_contact(d, A, chz, F, delta, nw):
             F[i] = fi
         if change <= 1e-12 * scale + 1e-9:
             return sweep
-    return 60
+    return MAX_CONTACT_SWEEPS
 
 
 @nb.njit(cache=True, fastmath=True)

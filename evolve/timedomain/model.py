@@ -329,8 +329,12 @@ def complex_modes(M: np.ndarray, C: np.ndarray, K: np.ndarray):
     norm = np.einsum("im,im->m", phi, 2 * lam[None, :] * (M @ phi) + C @ phi)
     phi = phi / np.sqrt(norm)
     weight = np.where(is_real[keep], 1.0, 2.0)
-    if np.any(lam.real >= 0):
-        raise InputError("timedomain: track model has a non-decaying mode (check damping values)")
+    # a mode with a node at every support and no rail damping is undamped: its real part
+    # is round-off (either sign); only a clearly growing mode is an error
+    if np.any(lam.real > 1e-9 * np.abs(lam)):
+        raise InputError("timedomain: track model has a growing mode (negative damping or "
+                         "stiffness in the case)")
+    lam = np.where((lam.real >= 0) & ~is_real[keep], 1j * lam.imag, lam)
     order = np.argsort(np.abs(lam))
     return lam[order], np.ascontiguousarray(phi[:, order]), weight[order]
 

@@ -29,7 +29,7 @@ from ..case import Case
 from ..contact2d import half_length
 from ..errors import InputError
 from . import checks
-from .integrate import run
+from .integrate import MAX_CONTACT_SWEEPS, run
 from .model import TrackModel
 
 DAMPING_LAW = "viscous"   #: the only causal law; always used here
@@ -371,11 +371,14 @@ def _integrate(case: Case, model: TrackModel, x_local: np.ndarray, speed: float,
     H = w * (E * g1 + g0)
     G1 = w * g1
     eta_re, eta_im = np.ascontiguousarray(pred.real), np.ascontiguousarray(pred.imag)
-    run(E.real.copy(), E.imag.copy(), G1.real.copy(), G1.imag.copy(), H.real.copy(),
+    sweeps = run(E.real.copy(), E.imag.copy(), G1.real.copy(), G1.imag.copy(), H.real.copy(),
         H.imag.copy(), grid.values_re, grid.values_im, grid.residual, grid.x0, grid.h,
         np.ascontiguousarray(x_local, dtype=float), float(speed), float(dt), int(n_steps),
         np.ascontiguousarray(r), mass, load, chz, eta_re, eta_im, uw.astype(float), vw,
         force.astype(float), F, UW, UR, D, loss)
+    if sweeps >= MAX_CONTACT_SWEEPS:
+        raise checks.NumericsError("timedomain: the coupled contact forces did not converge "
+                                   "in a step (timedomain.time_step too large for the contact)")
     if not (np.all(np.isfinite(F)) and np.all(np.isfinite(UW))):
         raise checks.NumericsError("timedomain: the time integration produced non-finite values")
     return dict(force=F, wheel_displacement=UW, rail_displacement=UR, compression=D,

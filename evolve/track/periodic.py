@@ -26,6 +26,8 @@ import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
+
+from ..errors import InputError
 from scipy.optimize import brentq
 
 from ..case import Rail, Supports
@@ -156,7 +158,7 @@ class PeriodicTrack:
             if ratio < best_ratio:
                 best, best_ratio = f0, ratio
         if best is None:
-            raise ValueError(f"no Floquet multiplier -1 between {fmin} and {fmax} Hz")
+            raise InputError(f"no Floquet multiplier -1 between {fmin} and {fmax} Hz")
         return best
 
     # -- receptances ------------------------------------------------------------------------
@@ -202,6 +204,9 @@ class PeriodicTrack:
         v_right = waves.vectors[:, :, :2]
         v_left = waves.vectors[:, :, 2:]
         mu = waves.multipliers
+        if np.any(np.abs(np.abs(mu) - 1.0) < 1e-10):
+            raise InputError("supports/rail loss factors: the periodic receptance needs some "
+                             "damping (a wave with |mu| = 1 cannot be assigned to a side)")
         # the force jumps S_hat by -L^3/EI0; at 0+: V_R c_R - V_L c_L = T(-eta) jump
         jump = -L ** 3 / sec.reference_bending_stiffness
         t_back = scaled_field_matrix(sec, np.broadcast_to(-eta, (nf, npair)))

@@ -1,0 +1,39 @@
+"""Edge inputs that must give a clear error or a valid model, never a traceback or NaN."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from evolve.case import load_case
+from evolve.errors import InputError
+from evolve.interaction import frequency_grid
+from evolve.track.periodic import PeriodicTrack
+
+CASES = Path(__file__).resolve().parents[1] / "cases"
+
+
+def test_frequency_grid_rejects_infinite_and_huge_grids():
+    with pytest.raises(InputError, match="must be finite"):
+        frequency_grid(100.0, np.inf, 1.0)
+    with pytest.raises(InputError, match="at most"):
+        frequency_grid(100.0, 2000.0, 1e-6)
+
+
+def test_undamped_periodic_receptance_is_refused():
+    case = load_case(CASES / "class87-soft.toml", ["rail.loss_factor=0", "supports.pad_loss_factor=0",
+                                                    "supports.ballast_loss_factor=0"])
+    with pytest.raises(InputError, match="needs some damping"):
+        PeriodicTrack(case.rail, case.supports).receptance(2 * np.pi * np.array([300.0]), 0.3, 0.3)
+
+
+def test_time_domain_model_builds_without_rail_damping():
+    """A rail mode with a node at every support has no damping at all when the rail has
+    none; its round-off real part must not be taken for an unstable mode."""
+    from evolve.timedomain import track_model
+
+    case = load_case(CASES / "class87-stiff.toml", ["rail.loss_factor=0", 'supports.damping_law="viscous"',
+                                                     "timedomain.model_length=36",
+                                                     "timedomain.end_clearance=8"])
+    model = track_model(case)
+    assert np.all(model.eigenvalues.real <= 0)
