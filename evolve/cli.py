@@ -68,6 +68,10 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into e.g. `head`: not an error of ours
         sys.stderr.close()
         return 0
+    except OSError as exc:  # a file the user named cannot be written or read
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"evolve: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("evolve: interrupted", file=sys.stderr)
         return 130

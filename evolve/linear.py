@@ -163,9 +163,16 @@ def read_linear_h5(path):
     """Read the curves of a linear result file: dict of arrays plus ``attrs``."""
     from .io.h5 import open_result
 
+    from .errors import InputError
+
     with open_result(path, kind="linear") as f:
-        out = {k: f[k][()] for k in ("frequency", "wavelength", "position", "wheel",
-                                     "force_amplitude", "phase_lag", "growth_rate",
-                                     "growth_rate_locomotive", "growth_rate_mean")}
-        out["attrs"] = dict(f.attrs)
+        try:
+            out = {k: f[k][()] for k in ("frequency", "wavelength", "position", "wheel",
+                                         "force_amplitude", "phase_lag", "growth_rate",
+                                         "growth_rate_locomotive", "growth_rate_mean")}
+            out["attrs"] = dict(f.attrs)
+            out["attrs"]["case_json"]
+        except (KeyError, OSError) as exc:
+            raise InputError(f"{path}: corrupt or incomplete linear result file "
+                             f"({str(exc).splitlines()[0]})") from None
     return out

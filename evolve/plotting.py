@@ -20,7 +20,12 @@ def save(fig, path: str | os.PathLike) -> None:
     from pathlib import Path
     import tempfile
 
+    from .errors import InputError
+
     p = Path(path)
+    if p.suffix.lower() not in (".png", ".pdf", ".svg"):
+        pyplot().close(fig)
+        raise InputError(f"{p}: a figure file must end in .png, .pdf or .svg")
     fd, tmp = tempfile.mkstemp(dir=p.parent if str(p.parent) else ".", prefix=f".{p.name}.",
                                suffix=p.suffix or ".png")
     os.close(fd)

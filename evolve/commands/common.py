@@ -31,9 +31,10 @@ def case_from_args(args) -> Case:
 def check_output_path(path: str | os.PathLike, option: str) -> Path:
     """Fail early (InputError) when *path*'s folder does not exist."""
     p = Path(path)
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(f"{option} {p}: folder {parent} does not exist")
+    if not p.parent.is_dir():
+        raise InputError(f"{option} {p}: folder {p.parent} does not exist")
+    if p.is_dir():
+        raise InputError(f"{option} {p}: is a folder, expected a file name")
     return p
 
 

@@ -71,6 +71,7 @@ def run(args) -> int:
     grid = evolution_grid(case)
     profile = initial_profile(case, grid)
     engine = build_engine(case, grid)
+    engine.validate()  # before the run file is (re)written
     with run_lock(out):
         create_run_file(out, case, profile, engine_attrs=engine.describe(), target_passes=n,
                         force=args.force)

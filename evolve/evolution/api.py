@@ -22,6 +22,7 @@ def run_evolution(case: Case, path, *, passes: int | None = None, force: bool = 
     grid = evolution_grid(case)
     profile = initial_profile(case, grid)
     engine = build_engine(case, grid)
+    engine.validate()  # before the run file is (re)written
     with run_lock(path):
         create_run_file(path, case, profile, engine_attrs=engine.describe(), target_passes=n,
                         force=force)

@@ -134,6 +134,10 @@ class PassageEngine(abc.ABC):
                 condition: TrafficCondition) -> tuple[np.ndarray, PassageSummary]:
         """Wear (m per cell, one vehicle, before wear_scale) and the per-wheel summary."""
 
+    def validate(self) -> None:
+        """Raise NumericsError/InputError now for settings a passage would refuse later
+        (called before a run file is written, so a bad setting loses nothing)."""
+
     def describe(self) -> dict:
         """Settings recorded in the run file (JSON-serialisable)."""
         return {"name": self.name}

@@ -38,6 +38,9 @@ class Grid:
         return (np.arange(self.n_cells) + 0.5) * self.cell_size
 
 
+MAX_CELLS = 10_000_000  #: cells of one evolution grid (memory bound)
+
+
 def evolution_grid(case: Case) -> Grid:
     """The grid of *case* (InputError if the cell is too coarse)."""
     e = case.evolution
@@ -45,6 +48,9 @@ def evolution_grid(case: Case) -> Grid:
         raise InputError(f"evolution.cell_size: must be <= {MAX_CELL_SIZE} m "
                          f"(got {e.cell_size} m)")
     n = int(round(e.section_length / e.cell_size))
+    if n > MAX_CELLS:
+        raise InputError(f"evolution.cell_size: {n} cells over the {e.section_length} m "
+                         f"section (at most {MAX_CELLS}; use a larger cell)")
     return Grid(n, e.section_length / n)
 
 

@@ -21,7 +21,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import EdgeRegimeError
+from ..errors import EdgeRegimeError, NumericsError
 from .engine import PassageEngine
 from .runfile import Pending, PassageRecord, write_checkpoint
 from .signals import StopOnSignal
@@ -89,9 +89,23 @@ def run_passages(path, engine: PassageEngine, profile: np.ndarray, *, passages_d
             raise RuntimeError(f"engine {engine.name}: wear of shape {wear.shape}, "
                                f"profile {profile.shape}")
         increment = e.wear_scale * wear
+        if not np.all(np.isfinite(increment)):
+            checkpoint()
+            raise NumericsError(f"passage {done + 1}: non-finite wear (evolution.wear_scale "
+                                f"{e.wear_scale:g} too large?); checkpoint after passage "
+                                f"{done} written")
+        shape = float(np.max(np.abs(increment - increment.mean())))
+        rms = float(np.std(profile))
+        if shape > max(rms, 1e-6):
+            # one passage reshaping the rail by more than its roughness: the evolution step
+            # (wear_scale) is unstable, and what follows would not be physics
+            checkpoint()
+            raise NumericsError(f"evolution.wear_scale: passage {done + 1} would change the "
+                                f"profile shape by {shape:.3g} m, more than its rms "
+                                f"{rms:.3g} m; reduce wear_scale (checkpoint after passage "
+                                f"{done} written)")
         profile = profile + increment
         done += 1
-        shape = float(np.max(np.abs(increment - increment.mean())))
         pending.records.append(PassageRecord(done, cond, summary, time.perf_counter() - t0,
                                              shape))
         if done % e.snapshot_interval == 0:

@@ -75,6 +75,18 @@ class TimeDomainEngine(PassageEngine):
         heights = np.tile(profile, last - first)
         return Profile(x0=first * L + 0.5 * dx, dx=dx, heights=heights)
 
+    def validate(self) -> None:
+        """The time-step checks of every traffic speed (see :mod:`evolve.timedomain.checks`)."""
+        from ..timedomain import checks
+        from ..timedomain.passage import patch_half_lengths
+        from .traffic import resolve_traffic
+
+        for condition in resolve_traffic(self.case):
+            case, _ = self._case_for(condition.speed)
+            rough = self._roughness(np.zeros(self.grid.n_cells), 0.0, self.grid.length)
+            checks.check_step(case, condition.speed, case.timedomain.time_step, rough,
+                              patch_half_lengths(case))
+
     def passage(self, profile, condition: TrafficCondition):
         from ..timedomain.passage import simulate_passage
         from ..wear import passage_wear
