@@ -49,11 +49,15 @@ class SweepPoint:
 
     index: int
     overrides: tuple[str, ...]
+    kind: str = "linear"
+    passes: int | None = None
 
     @property
     def point_id(self) -> str:
-        digest = hashlib.sha256(json.dumps(self.overrides).encode()).hexdigest()[:8]
-        return f"p{self.index:03d}-{digest}"
+        """Index and a hash of what the result depends on besides the base case (whose
+        changes the case fingerprint in the result file catches)."""
+        key = json.dumps([self.overrides, self.kind, self.passes])
+        return f"p{self.index:03d}-{hashlib.sha256(key.encode()).hexdigest()[:8]}"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -78,11 +82,12 @@ def _fmt(value) -> str:
 
 def load_sweep(path: str | Path) -> Sweep:
     """Read and validate a sweep file; every point's case is validated too."""
+    from .io import read_text
+
     p = Path(path)
+    text = read_text(p, "sweep file")
     try:
-        data = tomllib.loads(p.read_text())
-    except FileNotFoundError:
-        raise InputError(f"{p}: sweep file not found") from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{p}: not valid TOML ({exc})") from None
     unknown = sorted(set(data) - {"sweep", "grid", "point"})
@@ -115,17 +120,20 @@ def load_sweep(path: str | Path) -> Sweep:
                 raise InputError(f"{p}: grid.{k}: expected a non-empty array of values")
         for values in itertools.product(*(grid[k] for k in keys)):
             combos.append(tuple(f"{k}={_fmt(v)}" for k, v in zip(keys, values)))
-    for i, entry in enumerate(data.get("point", [])):
+    entries = data.get("point", [])
+    if not isinstance(entries, list):
+        raise InputError(f"{p}: point: expected [[point]] tables")
+    for i, entry in enumerate(entries):
         if not isinstance(entry, dict) or set(entry) - {"set"} or not isinstance(entry.get("set", []), list):
             raise InputError(f"{p}: point[{i}]: expected set = [\"key.path=value\", ...]")
         combos.append(tuple(str(s) for s in entry.get("set", [])))
     if not combos:
         raise InputError(f"{p}: no points (give a [grid] table or [[point]] entries)")
-    points = tuple(SweepPoint(i, c) for i, c in enumerate(combos))
+    points = tuple(SweepPoint(i, c, kind, passes) for i, c in enumerate(combos))
     for pt in points:  # validate every point before anything runs
-        for ov in pt.overrides:
-            parse_override(ov)
         try:
+            for ov in pt.overrides:
+                parse_override(ov)
             load_case(base, pt.overrides)
         except InputError as exc:
             raise InputError(f"{p}: point {pt.point_id} ({' '.join(pt.overrides)}): {exc}") from None
@@ -202,6 +210,8 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, *, scheduler: str | None = None
     from distributed import Client, LocalCluster, as_completed
 
     out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"-o {out}: exists and is not a folder")
     out.mkdir(parents=True, exist_ok=True)
     rows: dict[str, dict] = {}
     todo = []
