@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
-import json
 import platform
 import subprocess
 import sys
@@ -410,6 +409,7 @@ def section_evolution(out: list[str]) -> None:
     out.append("*`evolve plot` of the same run: the profile, the 1/3-octave roughness level vs "
                "passages and wavelength, and the growth per band.*\n")
     run.unlink()
+    run.with_name(f".{run.name}.lock").unlink(missing_ok=True)
 
 
 def main(argv=None) -> int:

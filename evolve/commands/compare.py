@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-
 from .common import check_output_path
 
 HELP = "growth per wavelength band of an evolution run beside the linear model"
