@@ -18,21 +18,16 @@ def pyplot():
 def save(fig, path: str | os.PathLike) -> None:
     """Save *fig* to *path* (PNG) atomically and close it."""
     from pathlib import Path
-    import tempfile
 
     from .errors import InputError
+    from .io.atomic import atomic_path
 
     p = Path(path)
     if p.suffix.lower() not in (".png", ".pdf", ".svg"):
         pyplot().close(fig)
         raise InputError(f"{p}: a figure file must end in .png, .pdf or .svg")
-    fd, tmp = tempfile.mkstemp(dir=p.parent if str(p.parent) else ".", prefix=f".{p.name}.",
-                               suffix=p.suffix or ".png")
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=120, bbox_inches="tight")
-        os.replace(tmp, p)
+        with atomic_path(p, suffix=p.suffix) as tmp:
+            fig.savefig(tmp, dpi=120, bbox_inches="tight")
     finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
         pyplot().close(fig)

@@ -63,3 +63,23 @@ def test_bad_settings_with_force_keep_the_existing_run_file(tmp_path, capsys):
     assert out.read_bytes() == before
     assert main(["run", str(CASES / "quickstart.toml"), "-o", str(tmp_path), "--force"]) == 2
     assert "is a folder" in capsys.readouterr().err
+
+
+def test_atomic_path_replaces_whole_files_only(tmp_path):
+    import os
+
+    from evolve.io.atomic import atomic_path
+
+    target = tmp_path / "out.csv"
+    target.write_text("old")
+    with pytest.raises(RuntimeError):
+        with atomic_path(target) as tmp:
+            tmp.write_text("half")
+            raise RuntimeError("interrupted")
+    assert target.read_text() == "old" and list(tmp_path.iterdir()) == [target]
+    with atomic_path(target) as tmp:
+        tmp.write_text("new")
+    assert target.read_text() == "new" and list(tmp_path.iterdir()) == [target]
+    umask = os.umask(0)
+    os.umask(umask)
+    assert target.stat().st_mode & 0o777 == 0o666 & ~umask

@@ -18,7 +18,6 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -68,19 +67,14 @@ def atomic_h5(path: str | os.PathLike):
     """Open a new HDF5 file for writing that appears at *path* only when complete."""
     import h5py
 
+    from .atomic import atomic_path
+
     p = Path(path)
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise InputError(f"{p}: folder {parent} does not exist")
-    fd, tmp = tempfile.mkstemp(dir=parent, prefix=f".{p.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
+    if not p.parent.is_dir():
+        raise InputError(f"{p}: folder {p.parent} does not exist")
+    with atomic_path(p) as tmp:
         with h5py.File(tmp, "w") as f:
             yield f
-        os.replace(tmp, p)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def open_result(path: str | os.PathLike, kind: str | None = None, mode: str = "r"):
