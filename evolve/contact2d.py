@@ -55,6 +55,15 @@ def half_length(force, curvature, half_width, plane_strain_modulus):
                                               * np.asarray(curvature)))
 
 
+def static_half_lengths(case) -> np.ndarray:
+    """Hertz half-length ``a`` (m) of each wheel of *case* at its static load on a smooth
+    rail (curvature ``1 / wheel_radius``)."""
+    c = case.contact
+    return np.asarray(half_length(np.asarray(case.vehicle.static_load, dtype=float),
+                                  1.0 / case.vehicle.wheel_radius, c.half_width,
+                                  c.plane_strain_modulus), dtype=float)
+
+
 def pressure(x, force, a, half_width):
     """Hertz pressure ``p = F/(pi a b) sqrt(1 - (x/a)^2)`` (Pa), eq. 6; 0 outside |x| < a."""
     x = np.asarray(x, dtype=float)

@@ -379,11 +379,10 @@ def section_evolution(out: list[str]) -> None:
                "standing at one place in the span, its Hertz springs are nonlinear, all "
                "wavelengths interact, and the profile passes through the contact filter; "
                "short wavelengths below the linear range are kept.\n")
-    from evolve.contact2d import half_length
+    from evolve.contact2d import static_half_lengths
 
     case = load_case(CASES / "quickstart.toml")
-    patch = 2 * half_length(max(case.vehicle.static_load), 1 / case.vehicle.wheel_radius,
-                            case.contact.half_width, case.contact.plane_strain_modulus)
+    patch = 2 * float(static_half_lengths(case).max())
     grid = 4 * case.evolution.cell_size
     fine = np.isfinite(cmp.run_growth) & (cmp.band_centre < grid)
     ok = np.isfinite(cmp.run_growth) & (cmp.band_centre >= grid)

@@ -38,14 +38,13 @@ def evolution_summary(path) -> dict:
     """
     import h5py
 
-    from ..contact2d import half_length
+    from ..contact2d import static_half_lengths
     from .runfile import open_run
 
     state = open_run(path, verify=False, check_version=False)
     case = state.case
     c = case.contact
-    patch = 2 * half_length(max(case.vehicle.static_load), 1 / case.vehicle.wheel_radius,
-                            c.half_width, c.plane_strain_modulus)
+    patch = 2 * float(static_half_lengths(case).max())
     with h5py.File(state.path, "r") as f:
         centre = f["snapshots/band_centre"][...]
         rate = f["growth/rate"][...]

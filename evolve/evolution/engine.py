@@ -44,6 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..case import Case
+from ..contact2d import static_half_lengths
 from ..errors import InputError
 from .initial import Grid, evolution_grid
 from .traffic import TrafficCondition
@@ -62,16 +63,6 @@ class PassageSummary:
     contact_loss: np.ndarray  #: steps with F <= 0
     full_slip: np.ndarray     #: steps with Q >= mu F (transient full sliding)
     non_hertzian: np.ndarray  #: steps with 1/R <= 0 or a patch too long for the profile
-
-
-def static_half_lengths(case: Case) -> np.ndarray:
-    """Hertz half-length ``a`` (m) of each wheel at its static load on a smooth rail."""
-    from ..contact2d import half_length
-
-    c = case.contact
-    return np.asarray(half_length(np.asarray(case.vehicle.static_load, dtype=float),
-                                  1.0 / case.vehicle.wheel_radius, c.half_width,
-                                  c.plane_strain_modulus), dtype=float)
 
 
 def patch_mean_profile(profile: np.ndarray, grid: Grid, half_length: float,

@@ -26,7 +26,7 @@ from typing import Callable
 import numpy as np
 
 from ..case import Case
-from ..contact2d import half_length
+from ..contact2d import static_half_lengths
 from ..errors import InputError
 from . import checks
 from .integrate import MAX_CONTACT_SWEEPS, run
@@ -193,12 +193,9 @@ def _model_key(case: Case) -> str:
 
 def patch_half_lengths(case: Case) -> np.ndarray:
     """Contact-filter half length ``a`` (m) per wheel at its static load (0 for ``"none"``)."""
-    loads = np.asarray(case.vehicle.static_load, dtype=float)
     if case.timedomain.contact_filter == "none":
-        return np.zeros_like(loads)
-    c = case.contact
-    return half_length(loads, 1.0 / case.vehicle.wheel_radius, c.half_width,
-                       c.plane_strain_modulus)
+        return np.zeros(len(case.vehicle.static_load))
+    return static_half_lengths(case)
 
 
 def model_origin(model: TrackModel, x_lo: float, x_hi: float) -> float:
