@@ -59,21 +59,15 @@ def drive(path, engine, profile, *, passages_done: int, target: int, run_time: f
 
 
 def run(args) -> int:
-    from ..evolution.engine import build_engine
-    from ..evolution.initial import evolution_grid, initial_profile
-    from ..evolution.runfile import create_run_file, run_lock
+    from ..evolution.api import start_run
+    from ..evolution.runfile import run_lock
 
     case = case_from_args(args)
     out = check_output_path(args.output, "-o")
     if out.exists() and not args.force:
         raise InputError(f"-o {out}: file exists (use --force to overwrite)")
     n = check_passes(args.passes) or case.evolution.passes
-    grid = evolution_grid(case)
-    profile = initial_profile(case, grid)
-    engine = build_engine(case, grid)
-    engine.validate()  # before the run file is (re)written
     with run_lock(out):
-        create_run_file(out, case, profile, engine_attrs=engine.describe(), target_passes=n,
-                        force=args.force)
+        engine, profile, n = start_run(case, out, passes=n, force=args.force)
         return drive(out, engine, profile, passages_done=0, target=n, run_time=0.0,
                      quiet=args.quiet)

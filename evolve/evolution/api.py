@@ -7,25 +7,37 @@ import numpy as np
 from ..case import Case
 
 
-def run_evolution(case: Case, path, *, passes: int | None = None, force: bool = True):
-    """Run ``passes`` (default ``evolution.passes``) passages of *case* into run file *path*.
+def start_run(case: Case, path, *, passes: int | None = None, force: bool = False):
+    """Build the engine and the initial profile of *case*, check the numerics, and write
+    the run file *path* at passage 0. Call it under :func:`~.runfile.run_lock`.
 
-    No signal handling and no progress output: a caller (a sweep worker) owns those.
-    Returns the loop result.
+    Returns ``(engine, profile, target_passes)``. Nothing is written when a setting is bad.
     """
     from .engine import build_engine
     from .initial import evolution_grid, initial_profile
-    from .loop import run_passages
-    from .runfile import create_run_file, run_lock
+    from .runfile import create_run_file
 
     n = passes or case.evolution.passes
     grid = evolution_grid(case)
     profile = initial_profile(case, grid)
     engine = build_engine(case, grid)
     engine.validate()  # before the run file is (re)written
+    create_run_file(path, case, profile, engine_attrs=engine.describe(), target_passes=n,
+                    force=force)
+    return engine, profile, n
+
+
+def run_evolution(case: Case, path, *, passes: int | None = None, force: bool = True):
+    """Run ``passes`` (default ``evolution.passes``) passages of *case* into run file *path*.
+
+    No signal handling and no progress output: a caller (a sweep worker) owns those.
+    Returns the loop result.
+    """
+    from .loop import run_passages
+    from .runfile import run_lock
+
     with run_lock(path):
-        create_run_file(path, case, profile, engine_attrs=engine.describe(), target_passes=n,
-                        force=force)
+        engine, profile, n = start_run(case, path, passes=passes, force=force)
         return run_passages(path, engine, profile, passages_done=0, target=n)
 
 
