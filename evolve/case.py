@@ -13,6 +13,7 @@ are applied to the raw table before validation and recorded in :attr:`Case.overr
 from __future__ import annotations
 
 import dataclasses
+import math
 import hashlib
 import json
 import tomllib
@@ -161,7 +162,10 @@ class Analysis:
 class TimeDomain:
     """Time-domain track model settings (see :mod:`evolve.timedomain`)."""
 
-    model_length: float = field(66.0, unit="m", check="positive")
+    model_length: float = field(
+        0.0, unit="m", check="nonnegative",
+        doc="track model length; 0: sized for the section, twice the wheelbase, the end "
+            "clearances and a run-in check up to AUTO_RUN_IN m (see auto_model_length)")
     cutoff_frequency: float = field(7500.0, unit="Hz", check="positive",
                                     doc="highest rail mode kept")
     time_step: float = field(2.0e-5, unit="s", check="positive")
@@ -174,8 +178,12 @@ class TimeDomain:
                                         "support, ramped quadratically to 0 over the zone")
     end_clearance: float = field(15.0, unit="m", check="positive",
                                  doc="smallest allowed distance of a wheel from a model end")
-    settle_length: float = field(1.0, unit="m", check="nonnegative",
-                                 doc="run-in distance before x_start (from static equilibrium)")
+    settle_length: float = field(1.0, unit="m", check="positive",
+                                 doc="shortest run-in of wheel 1 before the section (from "
+                                     "static equilibrium); doubled until settle_tolerance holds")
+    settle_tolerance: float = field(0.005, unit="1", check="positive",
+                                    doc="settled start: largest relative change of the section "
+                                        "forces when the run-in doubles")
 
 
 @dataclass(frozen=True)
@@ -337,6 +345,10 @@ def case_from_text(text: str, *, source: str = "<string>",
     traffic = tuple(load_section(TrafficEntry, t, where, name=f"traffic[{i}]")
                     for i, t in enumerate(traffic_raw))
     sections["vehicle"] = _broadcast_vehicle(sections["vehicle"], where)
+    if sections["timedomain"].model_length == 0.0:
+        length = auto_model_length(sections["timedomain"], sections["vehicle"],
+                                   sections["supports"], sections["evolution"].section_length)
+        sections["timedomain"] = dataclasses.replace(sections["timedomain"], model_length=length)
     case = Case(name=name, description=str(description), traffic=traffic,
                 source=source, source_text=text, overrides=tuple(overrides), **sections)
     _check_consistency(case, where)
@@ -348,6 +360,27 @@ def load_case(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> 
     p = Path(path)
     text = read_text(p, "case file")
     return case_from_text(text, source=str(p), overrides=overrides)
+
+
+AUTO_RUN_IN = 8.0  #: m, longest run-in an automatic model length lets the settle check accept
+
+
+def auto_model_length(td: TimeDomain, vehicle: Vehicle, supports: Supports,
+                      section_length: float) -> float:
+    """Model length (m) for ``timedomain.model_length = 0``.
+
+    A passage over a section of length ``L`` with run-in ``S`` spans ``S + L + 2 w`` (``w``
+    the wheelbase: the last wheel starts ``S + w`` before the section, wheel 1 ends ``w``
+    past it), plus ``end_clearance`` at both ends. The settled-start check
+    (:mod:`evolve.timedomain.settle`) also runs ``2 S``: the length holds
+    ``2 AUTO_RUN_IN + L + 2 w + 2 end_clearance`` plus one span, rounded up to whole spans.
+    Cases whose start needs a longer run-in (the soft pad) set the length explicitly; the
+    check's error names the length needed.
+    """
+    w = vehicle.wheel_positions[-1] - vehicle.wheel_positions[0]
+    s = supports.spacing
+    need = 2 * AUTO_RUN_IN + section_length + 2 * w + 2 * td.end_clearance + s
+    return round(math.ceil(need / s - 1e-9) * s, 9)
 
 
 def _broadcast_vehicle(v: Vehicle, where: str) -> Vehicle:

@@ -195,6 +195,6 @@ def test_refuses_inaccurate_settings(override, item):
 def test_refuses_wheels_near_model_ends(soft):
     case, model = soft
     with pytest.raises(NumericsError, match="timedomain.model_length.*15 m from the model ends"):
-        simulate_passage(case, None, x_start=0.0, x_end=20.0, model=model)
+        simulate_passage(case, None, x_start=0.0, x_end=40.0, model=model)
     with pytest.raises(InputError, match="x_end"):
         simulate_passage(case, None, x_start=1.0, x_end=0.5, model=model)

@@ -1,7 +1,8 @@
 """``evolve passage CASE -o PASS.h5 [--roughness FILE.csv | --sine LAMBDA,AMPLITUDE] [--plot FILE.png]``.
 
 One time-domain passage of the case's wheels over ``[--x-start, --x-end]`` (default the
-evolution section, ``[0, evolution.section_length]``), with the viscous damping law.
+evolution section, ``[0, evolution.section_length]``), with the viscous damping law, after
+the settled run-in (:mod:`evolve.timedomain.settle`).
 """
 
 from __future__ import annotations
@@ -79,13 +80,23 @@ def run(args) -> int:
 
     checks.check_step(case, case.operation.speed, case.timedomain.time_step, rough,
                       patch_half_lengths(case))
+    import dataclasses
+
+    from ..timedomain.settle import settled_run_in
+
     model = track_model(case)
-    res = simulate_passage(case, rough, x_start=args.x_start, x_end=x_end, model=model)
-    write_passage_h5(res, case, model, out)
+    run_in = settled_run_in(case, x_start=args.x_start, x_end=x_end, model=model)
+    settled = dataclasses.replace(case, timedomain=dataclasses.replace(
+        case.timedomain, settle_length=run_in.settle_length))
+    res = simulate_passage(settled, rough, x_start=args.x_start, x_end=x_end, model=model,
+                           origin=run_in.origin)
+    write_passage_h5(res, case, model, out, run_in=run_in)
     if args.plot:
         plot_passage(res, case, args.plot)
     print(f"{case.name} at {res.speed * 3.6:g} km/h over [{res.x_start:g}, {res.x_end:g}] m, "
-          f"{res.time.size - 1} steps of {res.time_step:g} s, damping law viscous")
+          f"{res.time.size - 1} steps of {res.time_step:g} s, damping law viscous, run-in "
+          f"{run_in.settle_length:.3g} m (section forces change {100 * run_in.change:.2g} % "
+          "when it doubles)")
     for i in range(res.n_wheels):
         X, F = res.path(i)
         print(f"  wheel {i + 1}: force {F.min() / 1e3:.1f}..{F.max() / 1e3:.1f} kN "

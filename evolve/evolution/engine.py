@@ -69,8 +69,8 @@ def patch_mean_profile(profile: np.ndarray, grid: Grid, half_length: float,
                        times: int = 1) -> np.ndarray:
     """The periodic *profile* (m) averaged *times* times over ``[X - a, X + a]``.
 
-    The mean of the piecewise-linear profile, as the time-domain contact filter
-    (:meth:`evolve.timedomain.passage.Profile.sample`), on three periods of the section.
+    The mean of the piecewise-linear periodic profile, as the time-domain contact filter
+    (:meth:`evolve.timedomain.passage.Profile.sample`).
     """
     from ..timedomain.passage import Profile
 
@@ -80,8 +80,8 @@ def patch_mean_profile(profile: np.ndarray, grid: Grid, half_length: float,
         raise InputError(f"evolution.section_length: {L} m shorter than the contact patch "
                          f"half length {half_length:.3g} m")
     for _ in range(times):
-        tiled = Profile(x0=-L + 0.5 * grid.cell_size, dx=grid.cell_size, heights=np.tile(out, 3))
-        out = tiled.sample(grid.x, half_length)
+        periodic = Profile(x0=0.5 * grid.cell_size, dx=grid.cell_size, heights=out, period=L)
+        out = periodic.sample(grid.x, half_length)
     return out
 
 

@@ -4,8 +4,10 @@ Each passage runs all wheels of the case over the section ``[0, L)`` with
 :func:`evolve.timedomain.simulate_passage` on a :class:`~evolve.timedomain.model.TrackModel`
 built once per run (sleepers at ``X = j * supports.spacing``, the section starting at a
 sleeper). The rail the wheels run on is the periodic section repeated along the track, so
-the run-in (``timedomain.settle_length``) and the trailing wheels see the same corrugation
-as the section itself.
+every wheel, over its whole simulated path (run-in, section and the wheelbase beyond it),
+sees the same corrugation as the section itself (a periodic
+:class:`~evolve.timedomain.passage.Profile`): the leading wheels never run off the
+profile while the trailing ones cross the section.
 
 Wear: the contact points of each wheel inside ``[0, L)`` and their forces go to
 :func:`evolve.wear.passage_wear` on the section extended by a margin on both sides (the
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,6 +30,9 @@ from ..case import Case
 from .engine import PassageEngine, PassageSummary
 from .initial import Grid
 from .traffic import TrafficCondition
+
+if TYPE_CHECKING:
+    from ..timedomain.settle import RunIn
 
 MARGIN = 0.05  #: m of extended grid on each side for patches reaching past the section ends
 
@@ -44,36 +50,47 @@ class TimeDomainEngine(PassageEngine):
         self.margin_cells = int(math.ceil(MARGIN / self.grid.cell_size))
         n, mc = self.grid.n_cells, self.margin_cells
         self._ext_index = np.arange(-mc, n + mc) % n   # extended cell -> section cell
-        self._cases: dict[float, tuple[Case, int]] = {}
+        self._cases: dict[float, tuple[Case, int, RunIn]] = {}
         #: contact points (m) and forces (N) of each wheel in the section, last passage
         self.last_paths: list[tuple[np.ndarray, np.ndarray]] = []
+        #: the whole time-domain result of the last passage
+        self.last_result = None
 
     def describe(self) -> dict:
+        """Settings recorded in the run file, with the settled run-in of each traffic speed
+        (after :meth:`validate`)."""
         td = self.case.timedomain
+        run_in = {f"{speed * 3.6:.6g} km/h": got[2].describe()
+                  for speed, got in sorted(self._cases.items())}
         return {"name": self.name, "damping_law": "viscous", "time_step_max": td.time_step,
                 "model_length": self.model.length, "contact_filter": td.contact_filter,
                 "curvature_filter": self.curvature_profiles.mode,
+                "run_in": run_in,
                 "wear": "evolve.wear.passage_wear, path folded onto the periodic section"}
 
-    def _case_for(self, speed: float) -> tuple[Case, int]:
-        """The case with the reduced time step for *speed*, and the steps per section."""
+    def _case_for(self, speed: float) -> tuple[Case, int, RunIn]:
+        """The case with the reduced time step and the settled run-in for *speed*, the steps
+        per section and the run-in (:func:`evolve.timedomain.settle.settled_run_in`)."""
+        from ..timedomain.settle import settled_run_in
+
         got = self._cases.get(speed)
         if got is None:
             L = self.grid.length
             m = int(math.ceil(L / (speed * self.case.timedomain.time_step) - 1e-9))
             td = dataclasses.replace(self.case.timedomain, time_step=L / (speed * m))
-            got = (dataclasses.replace(self.case, timedomain=td), m)
+            case = dataclasses.replace(self.case, timedomain=td)
+            run_in = settled_run_in(case, x_start=0.0, x_end=L, speed=speed, model=self.model)
+            td = dataclasses.replace(td, settle_length=run_in.settle_length)
+            got = (dataclasses.replace(self.case, timedomain=td), m, run_in)
             self._cases[speed] = got
         return got
 
-    def _roughness(self, profile: np.ndarray, x_lo: float, x_hi: float):
+    def _roughness(self, profile: np.ndarray):
+        """The section's profile repeated along the whole track (cell centres at ``(j + 1/2) dx``)."""
         from ..timedomain.passage import Profile
 
-        L, dx = self.grid.length, self.grid.cell_size
-        first = int(math.floor(x_lo / L)) - 1
-        last = int(math.ceil(x_hi / L)) + 1
-        heights = np.tile(profile, last - first)
-        return Profile(x0=first * L + 0.5 * dx, dx=dx, heights=heights)
+        return Profile(x0=0.5 * self.grid.cell_size, dx=self.grid.cell_size,
+                       heights=np.asarray(profile, dtype=float), period=self.grid.length)
 
     def validate(self) -> None:
         """The time-step checks of every traffic speed (see :mod:`evolve.timedomain.checks`)."""
@@ -82,8 +99,8 @@ class TimeDomainEngine(PassageEngine):
         from .traffic import resolve_traffic
 
         for condition in resolve_traffic(self.case):
-            case, _ = self._case_for(condition.speed)
-            rough = self._roughness(np.zeros(self.grid.n_cells), 0.0, self.grid.length)
+            case, _, _ = self._case_for(condition.speed)
+            rough = self._roughness(np.zeros(self.grid.n_cells))
             checks.check_step(case, condition.speed, case.timedomain.time_step, rough,
                               patch_half_lengths(case))
 
@@ -91,13 +108,12 @@ class TimeDomainEngine(PassageEngine):
         from ..timedomain.passage import simulate_passage
         from ..wear import passage_wear
 
-        case, m = self._case_for(condition.speed)
+        case, m, run_in = self._case_for(condition.speed)
         L, dx = self.grid.length, self.grid.cell_size
-        offsets = np.asarray(case.vehicle.wheel_positions) - case.vehicle.wheel_positions[0]
-        x_lo = -case.timedomain.settle_length - offsets[-1] - MARGIN
-        rough = self._roughness(profile, x_lo, L + MARGIN)
+        rough = self._roughness(profile)
         res = simulate_passage(case, rough, x_start=0.0, x_end=L, speed=condition.speed,
-                               model=self.model)
+                               model=self.model, origin=run_in.origin)
+        self.last_result = res
         dl = res.path_step
         n, mc = self.grid.n_cells, self.margin_cells
         seen = self.curvature_profiles(profile)

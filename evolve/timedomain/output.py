@@ -2,7 +2,8 @@
 
 Layout: root attributes from :func:`evolve.io.h5.write_case_attrs` (``damping_law`` set to
 ``"viscous"``, the law the time-domain model always uses; the case's own setting kept as
-``case_damping_law``) and the run settings; dimension scales ``time`` (s) and ``wheel``
+``case_damping_law``) and the run settings (``settle_length_m``: the run-in; ``settle_change``: the relative change
+of the section forces when it doubles); dimension scales ``time`` (s) and ``wheel``
 (1-based index); datasets ``(wheel, time)``: ``position``, ``force``,
 ``wheel_displacement``, ``rail_displacement``, ``compression``, ``roughness``; ``(wheel,)``:
 ``loss_steps``, ``static_load``, ``patch_half_length``.
@@ -17,8 +18,11 @@ from ..io.h5 import atomic_h5, dataset, scale, write_case_attrs
 KIND = "passage"
 
 
-def write_passage_h5(result, case, model, path) -> None:
-    """Write *result* (:class:`.passage.PassageResult`) of *case* on *model* to *path* atomically."""
+def write_passage_h5(result, case, model, path, run_in=None) -> None:
+    """Write *result* (:class:`.passage.PassageResult`) of *case* on *model* to *path* atomically.
+
+    *run_in* (:class:`.settle.RunIn`) adds the settled-start check's result.
+    """
     with atomic_h5(path) as f:
         write_case_attrs(f, case, KIND)
         f.attrs["case_damping_law"] = case.supports.damping_law
@@ -35,6 +39,10 @@ def write_passage_h5(result, case, model, path) -> None:
         f.attrs["complex_modes"] = model.n_modes
         f.attrs["cutoff_frequency_hz"] = model.modes.cutoff_frequency
         f.attrs["end_treatment"] = case.timedomain.end_treatment
+        f.attrs["settle_length_m"] = result.settle_length
+        if run_in is not None:
+            f.attrs["settle_change"] = run_in.change
+            f.attrs["settle_tolerance"] = run_in.tolerance
         t = scale(f, "time", result.time, "s", "time from the start of the run")
         w = scale(f, "wheel", np.arange(1, result.n_wheels + 1), "1", "wheel number, wheel 1 leads")
         two = (w, t)

@@ -1,9 +1,11 @@
 """Passage API: four (or any number of) wheels over the modal track, nonlinear Hertz contact.
 
 * :func:`simulate_passage`: wheels at constant speed ``V`` towards +X. Wheel 1 leads; wheel
-  i trails it by ``wheel_positions[i] - wheel_positions[0]``. The run starts with the last
-  wheel ``settle_length`` before ``x_start`` (all wheels in static equilibrium there) and ends
-  when it reaches ``x_end``, so every wheel traverses ``[x_start, x_end]``.
+  i trails it by ``wheel_positions[i] - wheel_positions[0]``. The run starts with wheel 1
+  ``timedomain.settle_length`` before ``x_start`` (all wheels in static equilibrium on the
+  track, at rest) and ends when the last wheel reaches ``x_end``, so every wheel traverses
+  ``[x_start, x_end]``. :func:`evolve.timedomain.settle.settled_run_in` chooses a run-in
+  after which the section forces no longer depend on it.
 * :func:`simulate_fixed`: wheels held at fixed positions, the roughness moving under them
   (``r_i(t) = r(X_i + V t)``) or given directly per wheel and step.
 
@@ -15,7 +17,8 @@ Contact filter (``timedomain.contact_filter``): ``"patch"`` averages the roughne
 Hertz patch length ``2a`` at the wheel's static load (``a`` from
 :func:`evolve.contact2d.half_length` with the wheel radius), i.e. ``r_f(X) = (1/2a)
 int_{X-a}^{X+a} r``, the profile taken as linear between samples; ``"none"`` is the point
-value. Roughness outside a profile's range is taken as 0.
+value. A periodic :class:`Profile` (``period`` set) covers the whole track; outside an
+aperiodic profile's range the roughness is 0.
 """
 
 from __future__ import annotations
@@ -37,11 +40,18 @@ DAMPING_LAW = "viscous"   #: the only causal law; always used here
 
 @dataclass(frozen=True)
 class Profile:
-    """Roughness ``r`` (m, positive down) on the uniform grid ``x0 + j dx`` (m)."""
+    """Roughness ``r`` (m, positive down) on the uniform grid ``x0 + j dx`` (m).
+
+    With ``period`` (m, equal to ``heights.size * dx``) the profile repeats along the whole
+    track, ``r(X + period) = r(X)``, the last sample joined linearly to the first: every
+    wheel sees the periodic section's roughness wherever it runs. Without it, roughness
+    outside ``[x0, x0 + (n - 1) dx]`` is 0.
+    """
 
     x0: float
     dx: float
     heights: np.ndarray
+    period: float | None = None
 
     def __post_init__(self):
         h = np.asarray(self.heights, dtype=float)
@@ -51,26 +61,50 @@ class Profile:
             raise InputError("profile: heights must be finite")
         if not (np.isfinite(self.dx) and self.dx > 0):
             raise InputError(f"profile.dx: must be > 0 (got {self.dx})")
+        if self.period is not None and not np.isclose(self.period, h.size * self.dx,
+                                                      rtol=1e-9, atol=0.0):
+            raise InputError(f"profile.period: {self.period} m is not heights.size * dx = "
+                             f"{h.size * self.dx} m")
         object.__setattr__(self, "heights", h)
+        # closed polygon for a periodic profile: the last sample joins the first
+        knots = np.append(h, h[0]) if self.period is not None else h
+        cum = np.concatenate([[0.0], np.cumsum(0.5 * (knots[1:] + knots[:-1]) * self.dx)])
+        object.__setattr__(self, "_knots", knots)
+        object.__setattr__(self, "_cum", cum)
 
     @property
     def x(self) -> np.ndarray:
         return self.x0 + self.dx * np.arange(self.heights.size)
 
+    def _locate(self, X):
+        """Segment index ``j``, fraction ``t`` in it and whole periods ``q`` before it."""
+        s = (np.asarray(X, dtype=float) - self.x0) / self.dx
+        if self.period is not None:
+            n = self.heights.size
+            q = np.floor(s / n)
+            s = s - q * n
+            j = np.minimum(np.floor(s).astype(np.int64), n - 1)
+        else:
+            q = np.zeros_like(s)
+            s = np.clip(s, 0.0, self.heights.size - 1)
+            j = np.minimum(np.floor(s).astype(np.int64), self.heights.size - 2)
+        return j, s - j, q
+
     def _integral(self, X) -> np.ndarray:
-        """``int_{x0}^{X} r`` (m^2) of the piecewise-linear profile, 0 outside its range."""
-        h, dx = self.heights, self.dx
-        cum = np.concatenate([[0.0], np.cumsum(0.5 * (h[1:] + h[:-1]) * dx)])
-        s = np.clip((np.asarray(X, dtype=float) - self.x0) / dx, 0.0, h.size - 1)
-        j = np.minimum(np.floor(s).astype(int), h.size - 2)
-        t = s - j
-        return cum[j] + dx * (h[j] * t + 0.5 * (h[j + 1] - h[j]) * t * t)
+        """``int_{x0}^{X} r`` (m^2) of the piecewise-linear profile (0 outside it if aperiodic)."""
+        h, dx, cum = self._knots, self.dx, self._cum
+        j, t, q = self._locate(X)
+        return q * cum[-1] + cum[j] + dx * (h[j] * t + 0.5 * (h[j + 1] - h[j]) * t * t)
 
     def sample(self, X, half_length: float = 0.0) -> np.ndarray:
         """Roughness at *X* (m): the point value, or the mean over ``[X - a, X + a]``."""
         X = np.asarray(X, dtype=float)
         if half_length <= 0.0:
-            return np.interp(X, self.x, self.heights, left=0.0, right=0.0)
+            if self.period is None:
+                return np.interp(X, self.x, self.heights, left=0.0, right=0.0)
+            j, t, _ = self._locate(X)
+            h = self._knots
+            return h[j] + t * (h[j + 1] - h[j])
         a = half_length
         return (self._integral(X + a) - self._integral(X - a)) / (2 * a)
 
@@ -127,6 +161,8 @@ class PassageResult:
     damping_law : str
         Always ``"viscous"``.
     contact_filter : str
+    settle_length : float
+        Run-in of wheel 1 before ``x_start`` (m); NaN for a fixed-wheel run.
     """
 
     time: np.ndarray
@@ -146,6 +182,7 @@ class PassageResult:
     moving: bool
     damping_law: str = DAMPING_LAW
     contact_filter: str = "patch"
+    settle_length: float = float("nan")
 
     @property
     def n_wheels(self) -> int:
@@ -187,7 +224,7 @@ def _model_key(case: Case) -> str:
     d = case.to_dict()
     sup = dict(d["supports"], damping_law=DAMPING_LAW)   # the model ignores the law setting
     td = {k: v for k, v in d["timedomain"].items()
-          if k not in ("time_step", "settle_length", "contact_filter")}   # not in the model
+          if k not in ("time_step", "settle_length", "settle_tolerance", "contact_filter")}   # not in the model
     return json.dumps([d["rail"], sup, td], sort_keys=True)
 
 
@@ -207,7 +244,8 @@ def model_origin(model: TrackModel, x_lo: float, x_hi: float) -> float:
 
 def simulate_passage(case: Case, roughness: Roughness = None, *, x_start: float, x_end: float,
                      wheel_positions=None, speed: float | None = None,
-                     model: TrackModel | None = None, check: bool = True) -> PassageResult:
+                     model: TrackModel | None = None, check: bool = True,
+                     origin: float | None = None) -> PassageResult:
     """Run the wheels of *case* over ``[x_start, x_end]`` (m) at *speed* (m/s, default the case's).
 
     Parameters
@@ -225,6 +263,10 @@ def simulate_passage(case: Case, roughness: Roughness = None, *, x_start: float,
     check : bool
         False skips the time-step and band checks of :mod:`.checks` (convergence studies
         only; the model-length check always applies).
+    origin : float, optional
+        Track position (m) of the model's local ``x = 0``, a sleeper position minus half a
+        span (default :func:`model_origin`, centring the path). Fix it to compare runs of
+        different lengths on the same model placement.
 
     Raises
     ------
@@ -252,7 +294,8 @@ def simulate_passage(case: Case, roughness: Roughness = None, *, x_start: float,
     n_steps = int(np.ceil(travel / dl - 1e-9))
     x_lo = x1_0 - offsets[-1]
     x_hi = x1_0 + n_steps * dl
-    origin = model_origin(model, x_lo, x_hi)
+    if origin is None:
+        origin = model_origin(model, x_lo, x_hi)
     checks.check_span(model, x_lo - origin, x_hi - origin, "timedomain.model_length",
                       f"a passage over [{x_start:g}, {x_end:g}] m with a wheelbase of "
                       f"{offsets[-1]:g} m and settle length {td.settle_length:g} m")
@@ -264,7 +307,7 @@ def simulate_passage(case: Case, roughness: Roughness = None, *, x_start: float,
     return PassageResult(time=dt * steps, position=X, roughness=r, speed=V, time_step=dt,
                          x_start=float(x_start), x_end=float(x_end),
                          static_load=_loads(case, nw), patch_half_length=a, moving=True,
-                         contact_filter=td.contact_filter, **out)
+                         contact_filter=td.contact_filter, settle_length=td.settle_length, **out)
 
 
 def simulate_fixed(case: Case, wheel_x, roughness: Roughness | np.ndarray = None, *,
