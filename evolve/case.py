@@ -155,6 +155,9 @@ class Analysis:
         None, unit="m",
         doc="wheel-1 positions measured from a sleeper; default: sleeper, 1/4 span left, "
             "mid-span, 1/4 span right")
+    moving_loads: bool = field(
+        True, doc="rail receptances of loads moving at operation.speed over the discrete "
+                  "supports (evolve.track.moving); false: stationary loads (the memo's model)")
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,11 @@ Receptances (displacement / force, down positive, ``exp(+i omega t)``):
 * wheel: ``alpha_W = -1 / (m_w omega^2)`` (rigid unsprung mass);
 * contact: ``alpha_C = 1 / k_H`` with ``k_H = case.hertz.stiffness(static_load)`` (Hertz spring
   linearised at the static load);
-* rail: ``A_R[j, k]`` between the wheel positions, from :class:`evolve.track.periodic.PeriodicTrack`.
+* rail: ``A_R[j, k]`` between the wheel positions: with ``analysis.moving_loads`` (default)
+  from :class:`evolve.track.moving.MovingLoadTrack`, the receptances of loads moving at
+  ``operation.speed`` over the discrete supports (``omega`` is then the frequency in the
+  wheel's frame, ``2 pi V / lambda``); otherwise the stationary
+  :class:`evolve.track.periodic.PeriodicTrack` (the memo's model).
 
 The *active* force at wheel ``i`` is the force there when roughness ``r`` is at wheel ``i`` only
 and the other wheels ride on the rail as passive mass + contact-spring receptances
@@ -33,6 +37,7 @@ import numpy as np
 
 from .case import Case, wheel1_position_labels
 from .errors import InputError
+from .track.moving import MovingLoadTrack
 from .track.periodic import PeriodicTrack
 
 TWO_PI = 2.0 * np.pi
@@ -53,6 +58,14 @@ def contact_receptance(case: Case) -> np.ndarray:
 def phase_lag_deg(transfer) -> np.ndarray:
     """``phi_d = -arg(H)`` in degrees, wrapped to ``[0, 360)``."""
     return np.mod(-np.degrees(np.angle(transfer)), 360.0)
+
+
+def rail_track(case: Case):
+    """The rail model of *case*: :class:`MovingLoadTrack` at ``case.operation.speed`` when
+    ``case.analysis.moving_loads``, else the stationary :class:`PeriodicTrack`."""
+    if case.analysis.moving_loads:
+        return MovingLoadTrack(case.rail, case.supports, case.operation.speed)
+    return PeriodicTrack(case.rail, case.supports)
 
 
 def wheel_positions(case: Case, wheel1_position: float) -> np.ndarray:
@@ -81,6 +94,10 @@ class ForceSpectrum:
         ``H = F / r`` (N per m of roughness) at each wheel, multi-wheel model.
     single_wheel : ndarray, shape (n_p, n_f), complex
         ``H`` of wheel 1 alone on the rail at each wheel-1 position.
+    moving_loads : bool
+        True: rail receptances of loads moving at ``speed``; False: stationary loads.
+    speed : float
+        m/s of the moving-load receptances (0 for stationary loads).
     """
 
     frequency: np.ndarray
@@ -88,6 +105,15 @@ class ForceSpectrum:
     labels: tuple[str, ...]
     transfer: np.ndarray
     single_wheel: np.ndarray
+    moving_loads: bool = False
+    speed: float = 0.0
+
+    @property
+    def rail_model(self) -> str:
+        """One-line description of the rail model."""
+        if self.moving_loads and self.speed > 0:
+            return f"moving loads at {self.speed * 3.6:g} km/h over discrete supports"
+        return "stationary loads on discrete supports"
 
     @property
     def n_wheels(self) -> int:
@@ -140,17 +166,24 @@ def active_forces(case: Case, frequency_hz=None, wheel1_positions=None,
         Hz (> 0); default the grid of ``case.analysis``.
     wheel1_positions : array_like, optional
         m from a sleeper; default ``case.wheel1_positions``.
-    track : PeriodicTrack, optional
-        Default ``PeriodicTrack(case.rail, case.supports)``.
+    track : PeriodicTrack or MovingLoadTrack, optional
+        Anything with ``receptance_matrices(omega, position_sets)``; default
+        :func:`rail_track` (moving or stationary loads per ``case.analysis.moving_loads``).
     """
     freq, pos1, labels = _grid_and_positions(case, frequency_hz, wheel1_positions)
+    track = track or rail_track(case)
     sets, total = _interaction_matrices(case, freq, pos1, track)
     inv = np.linalg.inv(total)
     transfer = -np.diagonal(inv, axis1=-2, axis2=-1)                    # (n_p, n_f, n_w)
     single = -1.0 / total[:, :, 0, 0]                                    # wheel 1 alone
     return ForceSpectrum(frequency=freq, wheel1_positions=pos1, labels=labels,
                          transfer=np.ascontiguousarray(transfer.transpose(0, 2, 1)),
-                         single_wheel=single)
+                         single_wheel=single, **_model_of(track))
+
+
+def _model_of(track) -> dict:
+    moving = isinstance(track, MovingLoadTrack) and track.speed > 0
+    return {"moving_loads": bool(moving), "speed": float(track.speed) if moving else 0.0}
 
 
 def _grid_and_positions(case: Case, frequency_hz, wheel1_positions):
@@ -170,11 +203,9 @@ def _grid_and_positions(case: Case, frequency_hz, wheel1_positions):
     return freq, pos, tuple(labels)
 
 
-def _interaction_matrices(case: Case, freq: np.ndarray, pos1: np.ndarray,
-                          track: PeriodicTrack | None):
+def _interaction_matrices(case: Case, freq: np.ndarray, pos1: np.ndarray, track):
     """Wheel position sets (n_p, n_w) and ``A_R + diag(alpha_W + alpha_C)``
     (n_p, n_f, n_w, n_w)."""
-    track = track or PeriodicTrack(case.rail, case.supports)
     omega = TWO_PI * freq
     sets = np.stack([wheel_positions(case, p) for p in pos1])          # (n_p, n_w)
     rail = track.receptance_matrices(omega, sets)                      # (n_p, n_f, n_w, n_w)
@@ -193,6 +224,7 @@ def coherent_forces(case: Case, frequency_hz=None, wheel1_positions=None,
     wavelength ``case.operation.speed / f``.
     """
     freq, pos1, labels = _grid_and_positions(case, frequency_hz, wheel1_positions)
+    track = track or rail_track(case)
     sets, total = _interaction_matrices(case, freq, pos1, track)
     d = sets[0] - sets[0, 0]                                            # X_j - X_1 (n_w,)
     k = TWO_PI * freq / case.operation.speed                            # (n_f,)
@@ -202,7 +234,7 @@ def coherent_forces(case: Case, frequency_hz=None, wheel1_positions=None,
     single = -1.0 / total[:, :, 0, 0]
     return ForceSpectrum(frequency=freq, wheel1_positions=pos1, labels=labels,
                          transfer=np.ascontiguousarray(transfer.transpose(0, 2, 1)),
-                         single_wheel=single)
+                         single_wheel=single, **_model_of(track))
 
 
 def spectral_peaks(frequency, values, fmin=None, fmax=None, prominence_db: float = 0.5,

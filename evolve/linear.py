@@ -14,7 +14,20 @@ Beyond the memo the result also holds
   position; and
 * ``growth_mean``: its average over the wheel-1 positions. The default positions (sleeper,
   1/4 span left, mid-span, 1/4 span right) sample the span uniformly, so this is the
-  span average that a wheel meets at a random position.
+  span average that a wheel meets at a random position;
+* ``full_sliding``: whether the force wave reaches full sliding at its minimum,
+  ``F_s - F_d <= Q/mu`` (the memo's model ignores this regime; the wear kernel treats and
+  counts it), and the dominant wavelength with and without the frequencies where any
+  wheel/position does;
+* ``growth_small``: the small-amplitude limit of G. To first order in Delta the force wave
+  and the wear harmonic are proportional to Delta, so ``G = -Im(D)/Delta + O(Delta)`` no
+  longer depends on Delta; it is evaluated at ``SMALL_AMPLITUDE_FACTOR * Delta`` (where the
+  O(Delta) remainder is below 1e-3 of G, tests), beside the memo's Delta (10 um), at which
+  the force waves of the memo's parameters can reach full sliding.
+
+The rail model follows ``analysis.moving_loads`` (:func:`evolve.interaction.rail_track`):
+receptances of loads moving at the operating speed (default) or stationary loads (the
+memo's figures).
 """
 
 from __future__ import annotations
@@ -27,6 +40,9 @@ import numpy as np
 from .case import Case
 from .interaction import ForceSpectrum, active_forces
 from .wear import COUNT_NAMES
+
+#: small-amplitude limit of G: evaluated at this fraction of analysis.roughness_amplitude
+SMALL_AMPLITUDE_FACTOR = 1e-3
 
 
 @dataclass(frozen=True)
@@ -47,6 +63,10 @@ class LinearGrowth:
     edge_counts : ndarray, shape (n_p, n_w, n_f, n_counts)
         Kernel edge-regime counts per evaluation (see :mod:`evolve.wear`).
     edge_names : tuple of str
+    growth_small : ndarray, shape (n_p, n_w, n_f)
+        Small-amplitude limit of G (module notes), evaluated at :attr:`small_amplitude`.
+    small_amplitude : float
+        Delta (m) of :attr:`growth_small`.
     """
 
     case: Case
@@ -56,6 +76,8 @@ class LinearGrowth:
     growth: np.ndarray
     edge_counts: np.ndarray
     edge_names: tuple[str, ...]
+    growth_small: np.ndarray | None = None
+    small_amplitude: float = 0.0
 
     @property
     def frequency(self) -> np.ndarray:
@@ -87,23 +109,91 @@ class LinearGrowth:
         """Wheel-summed G averaged over the wheel-1 positions, shape ``(n_f,)``."""
         return self.growth_locomotive.mean(axis=0)
 
-    def dominant(self) -> tuple[float, float, float]:
-        """(wavelength m, frequency Hz, growth) at the maximum of :attr:`growth_mean`."""
-        i = int(np.argmax(self.growth_mean))
-        return float(self.wavelength[i]), float(self.frequency[i]), float(self.growth_mean[i])
+    @property
+    def full_sliding(self) -> np.ndarray:
+        """bool, shape ``(n_p, n_w, n_f)``: the force wave reaches full sliding at its
+        minimum, ``F_s - F_d <= Q/mu``."""
+        fs = np.asarray(self.case.vehicle.static_load, float)[None, :, None]
+        limit = self.case.contact.traction / self.case.contact.friction
+        return fs - self.force_amplitude <= limit
+
+    @property
+    def full_sliding_band(self) -> np.ndarray:
+        """bool, shape ``(n_f,)``: some wheel/position reaches full sliding at this frequency."""
+        return np.any(self.full_sliding, axis=(0, 1))
+
+    @property
+    def growth_small_locomotive(self) -> np.ndarray | None:
+        return None if self.growth_small is None else self.growth_small.sum(axis=1)
+
+    @property
+    def growth_small_mean(self) -> np.ndarray | None:
+        """Small-amplitude wheel-summed G averaged over positions, shape ``(n_f,)``."""
+        g = self.growth_small_locomotive
+        return None if g is None else g.mean(axis=0)
+
+    def _dominant_of(self, g, mask=None):
+        if mask is not None:
+            if not np.any(mask):
+                return None
+            g = np.where(mask, g, -np.inf)
+        i = int(np.argmax(g))
+        return float(self.wavelength[i]), float(self.frequency[i]), float(g[i])
+
+    def dominant(self, exclude_full_sliding: bool = False,
+                 small_amplitude: bool = False) -> tuple[float, float, float] | None:
+        """(wavelength m, frequency Hz, growth) at the maximum of :attr:`growth_mean`
+        (:attr:`growth_small_mean` with *small_amplitude*), optionally outside the
+        full-sliding band (None if every frequency is in it)."""
+        g = self.growth_small_mean if small_amplitude else self.growth_mean
+        mask = ~self.full_sliding_band if exclude_full_sliding else None
+        return self._dominant_of(g, mask)
 
     def summary(self) -> dict:
         """Plain-data summary (sweep tables, JSON output)."""
         lam, f, g = self.dominant()
-        return {"case": self.case.name, "variant": self.case.contact.variant,
-                "speed_m_per_s": self.speed, "dominant_wavelength_m": lam,
-                "dominant_frequency_hz": f, "growth": g,
-                "growth_units": "1 per vehicle passage (wheel-summed, position-averaged)"}
+        out = {"case": self.case.name, "variant": self.case.contact.variant,
+               "speed_m_per_s": self.speed, "dominant_wavelength_m": lam,
+               "dominant_frequency_hz": f, "growth": g,
+               "growth_units": "1 per vehicle passage (wheel-summed, position-averaged)",
+               "moving_loads": self.forces.moving_loads, "rail_model": self.forces.rail_model,
+               "roughness_amplitude_m": self.roughness_amplitude,
+               "full_sliding_bands_hz": full_sliding_bands(self.frequency, self.full_sliding_band),
+               "dominant_in_full_sliding": bool(self.full_sliding_band[
+                   int(np.argmin(np.abs(self.frequency - f)))])}
+        d = self.dominant(exclude_full_sliding=True)
+        out["without_full_sliding"] = None if d is None else {
+            "dominant_wavelength_m": d[0], "dominant_frequency_hz": d[1], "growth": d[2]}
+        if self.growth_small is not None:
+            d = self.dominant(small_amplitude=True)
+            out["small_amplitude"] = {"roughness_amplitude_m": self.small_amplitude,
+                                      "dominant_wavelength_m": d[0],
+                                      "dominant_frequency_hz": d[1], "growth": d[2]}
+        return out
+
+
+def full_sliding_bands(frequency, band) -> list[list[float]]:
+    """Contiguous runs of *band* (bool per frequency) as ``[[f_lo, f_hi], ...]`` (Hz)."""
+    f = np.asarray(frequency, float)
+    b = np.asarray(band, bool)
+    out, start = [], None
+    for i, v in enumerate(b):
+        if v and start is None:
+            start = i
+        if start is not None and (not v or i == b.size - 1):
+            end = i if v else i - 1
+            out.append([float(f[start]), float(f[end])])
+            start = None
+    return out
 
 
 def compute_linear_growth(case: Case, frequency_hz=None, wheel1_positions=None,
-                          forces: ForceSpectrum | None = None) -> LinearGrowth:
-    """Run the linear growth model for *case* (defaults from ``case.analysis``)."""
+                          forces: ForceSpectrum | None = None,
+                          small_amplitude: bool = True) -> LinearGrowth:
+    """Run the linear growth model for *case* (defaults from ``case.analysis``).
+
+    *small_amplitude*: also evaluate the small-amplitude limit of G (module notes).
+    """
     from .wear.sinusoid import growth_rates
 
     forces = forces or active_forces(case, frequency_hz, wheel1_positions)
@@ -118,8 +208,16 @@ def compute_linear_growth(case: Case, frequency_hz=None, wheel1_positions=None,
                        np.deg2rad(phi))
     growth = np.asarray(res.growth_rate)
     counts = np.asarray(res.counts)
+    growth_small = None
+    small = 0.0
+    if small_amplitude:
+        small = SMALL_AMPLITUDE_FACTOR * delta
+        growth_small = np.asarray(growth_rates(
+            case.contact, case.vehicle.wheel_radius, wavelength, small, static,
+            forces.amplitude() * small, np.deg2rad(phi)).growth_rate)
     return LinearGrowth(case=case, forces=forces, speed=speed, roughness_amplitude=delta,
-                        growth=growth, edge_counts=counts, edge_names=COUNT_NAMES)
+                        growth=growth, edge_counts=counts, edge_names=COUNT_NAMES,
+                        growth_small=growth_small, small_amplitude=small)
 
 
 def write_linear_h5(result: LinearGrowth, path) -> None:
@@ -132,6 +230,10 @@ def write_linear_h5(result: LinearGrowth, path) -> None:
         f.attrs["speed_units"] = "m/s"
         f.attrs["roughness_amplitude"] = result.roughness_amplitude
         f.attrs["roughness_amplitude_units"] = "m"
+        f.attrs["moving_loads"] = bool(result.forces.moving_loads)
+        f.attrs["rail_model"] = result.forces.rail_model
+        f.attrs["small_amplitude"] = result.small_amplitude
+        f.attrs["full_sliding_criterion"] = "F_s - F_d <= Q/mu"
         f.attrs["summary_json"] = json.dumps(result.summary())
         fr = scale(f, "frequency", result.frequency, "Hz", "excitation frequency f = V / wavelength")
         pos = scale(f, "position", result.forces.wheel1_positions, "m",
@@ -154,6 +256,17 @@ def write_linear_h5(result: LinearGrowth, path) -> None:
                 "sum of G over the wheels of one vehicle passage", dims=(pos, fr))
         dataset(f, "growth_rate_mean", result.growth_mean, "1",
                 "wheel-summed G averaged over the wheel-1 positions", dims=(fr,))
+        dataset(f, "full_sliding", result.full_sliding.astype(np.uint8), "1",
+                "1 where the force wave reaches full sliding, F_s - F_d <= Q/mu", dims=dims3)
+        dataset(f, "full_sliding_band", result.full_sliding_band.astype(np.uint8), "1",
+                "1 where any wheel/position reaches full sliding", dims=(fr,))
+        if result.growth_small is not None:
+            dataset(f, "growth_rate_small_amplitude", result.growth_small, "1",
+                    "small-amplitude limit of G (evaluated at the attribute small_amplitude)",
+                    dims=dims3)
+            dataset(f, "growth_rate_mean_small_amplitude", result.growth_small_mean, "1",
+                    "small-amplitude wheel-summed G averaged over the wheel-1 positions",
+                    dims=(fr,))
         ec = dataset(f, "edge_counts", result.edge_counts, "1",
                      "wear-kernel edge-regime step counts per evaluation")
         ec.attrs["names"] = json.dumps(list(result.edge_names))
@@ -170,6 +283,10 @@ def read_linear_h5(path):
             out = {k: f[k][()] for k in ("frequency", "wavelength", "position", "wheel",
                                          "force_amplitude", "phase_lag", "growth_rate",
                                          "growth_rate_locomotive", "growth_rate_mean")}
+            for k in ("full_sliding", "full_sliding_band", "growth_rate_small_amplitude",
+                      "growth_rate_mean_small_amplitude"):
+                if k in f:
+                    out[k] = f[k][()]
             out["attrs"] = dict(f.attrs)
             out["attrs"]["case_json"]
         except (KeyError, OSError) as exc:

@@ -60,6 +60,8 @@ def _write_csv(path, case, fs) -> None:
     write_csv(path, ["position", "position_m", "wheel", "frequency_hz", "amplitude_n_per_m",
                      "phase_lag_deg"], rows(),
               comments=case_comments(case) + [
+                  f"rail model: {fs.rail_model} (analysis.moving_loads = "
+                  f"{str(case.analysis.moving_loads).lower()})",
                   "active contact force per unit roughness at each wheel (N per m of roughness; "
                   "1e9 N/m = 1 kN per um); position_m: wheel 1 from a sleeper; "
                   "phase_lag_deg: lag of the force peak behind the roughness trough"])
@@ -68,7 +70,7 @@ def _write_csv(path, case, fs) -> None:
 def _summary(case, fs) -> None:
     lo, hi = PEAK_BAND
     print(f"{case.name}: active contact force per unit roughness, "
-          f"{fs.frequency[0]:g}-{fs.frequency[-1]:g} Hz")
+          f"{fs.frequency[0]:g}-{fs.frequency[-1]:g} Hz, {fs.rail_model}")
     print(f"{'wheel-1 position':>18} {'wheel':>6} {'peak Hz':>8} {'kN/um':>7} {'lag deg':>8} "
           f"{'peaks ' + f'{lo:g}-{hi:g} Hz':>18}")
     for p, wheel, amp, ph in _series(fs):
@@ -96,7 +98,8 @@ def _plot(path, case, fs) -> None:
         for ax in axes[p]:
             ax.grid(True, alpha=0.3)
     axes[0, 0].legend(fontsize=7, ncol=3)
-    axes[0, 0].set_title(f"{case.name}: active contact force (wheel-1 position per row)", fontsize=9)
+    axes[0, 0].set_title(f"{case.name}: active contact force (wheel-1 position per row), "
+                         f"{fs.rail_model}", fontsize=9)
     for ax in axes[-1]:
         ax.set_xlabel("frequency (Hz)")
     plotting.save(fig, path)

@@ -37,17 +37,40 @@ def run(args) -> int:
     if args.json:
         print(json.dumps(s, indent=2))
     else:
-        print(f"{case.name} at {result.speed * 3.6:g} km/h, variant {case.contact.variant}: "
-              f"dominant wavelength {s['dominant_wavelength_m'] * 1e3:.1f} mm "
+        print(f"{case.name} at {result.speed * 3.6:g} km/h, variant {case.contact.variant}, "
+              f"{result.forces.rail_model}:")
+        print(f"  dominant wavelength {s['dominant_wavelength_m'] * 1e3:.1f} mm "
               f"({s['dominant_frequency_hz']:.0f} Hz), wheel-summed position-averaged "
-              f"G = {s['growth']:.3e} per vehicle passage")
+              f"G = {s['growth']:.3e} per vehicle passage at Delta = "
+              f"{result.roughness_amplitude * 1e6:g} um"
+              + (" (in a full-sliding band)" if s["dominant_in_full_sliding"] else ""))
+        bands = s["full_sliding_bands_hz"]
+        if bands:
+            print("  full sliding (F_s - F_d <= Q/mu) at " + ", ".join(
+                f"{lo:g}-{hi:g} Hz" if hi > lo else f"{lo:g} Hz" for lo, hi in bands))
+            w = s["without_full_sliding"]
+            if w is None:
+                print("  outside full sliding: no frequency left")
+            else:
+                print(f"  outside full sliding: dominant wavelength "
+                      f"{w['dominant_wavelength_m'] * 1e3:.1f} mm ({w['dominant_frequency_hz']:.0f} Hz), "
+                      f"G = {w['growth']:.3e}")
+        else:
+            print("  no full sliding at this amplitude")
+        if "small_amplitude" in s:
+            sa = s["small_amplitude"]
+            print(f"  small-amplitude limit (Delta = {sa['roughness_amplitude_m'] * 1e9:g} nm): "
+                  f"dominant wavelength {sa['dominant_wavelength_m'] * 1e3:.1f} mm "
+                  f"({sa['dominant_frequency_hz']:.0f} Hz), G = {sa['growth']:.3e}")
+        slide = result.full_sliding
         for w in range(result.growth.shape[1]):
             for p, label in enumerate(result.forces.labels):
                 g = result.growth[p, w]
                 i = int(np.argmax(g))
                 print(f"  wheel {w + 1} {label:>13}: max G {g[i]:.3e} at {result.frequency[i]:.0f} Hz "
                       f"({result.wavelength[i] * 1e3:.1f} mm), F_d {result.force_amplitude[p, w, i] / 1e3:.1f} kN, "
-                      f"phi_d {result.phase_lag_deg[p, w, i]:.0f} deg")
+                      f"phi_d {result.phase_lag_deg[p, w, i]:.0f} deg"
+                      + (", full sliding" if slide[p, w, i] else ""))
         print(f"written {out}")
     return 0
 
@@ -77,10 +100,12 @@ def plot_linear(result, folder: Path, wheels=None) -> list[Path]:
         axes[2].set_ylabel("growth rate G per passage")
         axes[2].axhline(0, color="0.5", lw=0.8)
         axes[2].set_xlabel("frequency (Hz)")
+        for ax in axes:
+            _shade_full_sliding(ax, f, result.full_sliding_band)
         axes[0].legend(title="wheel 1 at", fontsize=8)
         _wavelength_axis(axes[0], result.speed)
-        fig.suptitle(f"{case.name}, {kmh:g} km/h, wheel {w + 1}, variant {case.contact.variant}",
-                     fontsize=10)
+        fig.suptitle(f"{case.name}, {kmh:g} km/h, wheel {w + 1}, variant {case.contact.variant}, "
+                     f"{result.forces.rail_model} (shaded: full sliding)", fontsize=9)
         path = folder / f"{case.name}-{kmh:g}kmh-wheel{w + 1}.png"
         save(fig, path)
         paths.append(path)
@@ -89,6 +114,10 @@ def plot_linear(result, folder: Path, wheels=None) -> list[Path]:
     for p, label in enumerate(result.forces.labels):
         ax.plot(lam_mm, result.growth_locomotive[p], styles[p % 4], lw=0.8, label=f"wheel 1 at {label}")
     ax.plot(lam_mm, result.growth_mean, "k", lw=1.6, label="position average")
+    if result.growth_small_mean is not None:
+        ax.plot(lam_mm, result.growth_small_mean, "k--", lw=1.2,
+                label=f"position average, small-amplitude limit")
+    _shade_full_sliding(ax, lam_mm, result.full_sliding_band)
     ax.axhline(0, color="0.5", lw=0.8)
     ax.set_xlabel("wavelength (mm)")
     ax.set_ylabel("G summed over wheels, per vehicle passage")
@@ -98,11 +127,29 @@ def plot_linear(result, folder: Path, wheels=None) -> list[Path]:
     ax.xaxis.set_major_formatter(ScalarFormatter())
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.legend(fontsize=8)
-    ax.set_title(f"{case.name}, {kmh:g} km/h: growth per locomotive passage", fontsize=10)
+    ax.set_title(f"{case.name}, {kmh:g} km/h, {result.forces.rail_model}: growth per locomotive "
+                 "passage (shaded: full sliding)", fontsize=8)
     path = folder / f"{case.name}-{kmh:g}kmh-locomotive.png"
     save(fig, path)
     paths.append(path)
     return paths
+
+
+def _shade_full_sliding(ax, x, band) -> None:
+    """Shade the runs of *band* (bool per sample of *x*)."""
+    x = np.asarray(x, float)
+    band = np.asarray(band, bool)
+    i = 0
+    while i < band.size:
+        if band[i]:
+            j = i
+            while j + 1 < band.size and band[j + 1]:
+                j += 1
+            lo, hi = sorted((x[max(i - 1, 0)], x[min(j + 1, x.size - 1)]))
+            ax.axvspan(lo, hi, color="tab:red", alpha=0.12, lw=0)
+            i = j + 1
+        else:
+            i += 1
 
 
 def _wavelength_axis(ax, speed: float) -> None:
