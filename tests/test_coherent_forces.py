@@ -20,7 +20,7 @@ def test_one_wheel_coherent_equals_active():
 
 def test_coherent_is_superposition_of_single_roughness_responses():
     """F_j = sum_i P_ji r_i: each wheel's roughness alone, superposed with its phase."""
-    case = load_case(CASES / "class87-medium.toml")
+    case = load_case(CASES / "class87-medium.toml", ["analysis.moving_loads=false"])
     f = np.array([500.0, 1100.0])
     x1 = 0.3
     coh = coherent_forces(case, f, [x1]).transfer[0]                      # (n_w, n_f)
@@ -35,7 +35,7 @@ def test_coherent_is_superposition_of_single_roughness_responses():
         forces = sum(-np.linalg.solve(total, np.eye(len(xs))[:, i]) * r[i] for i in range(len(xs)))
         np.testing.assert_allclose(coh[:, n], forces / r, rtol=1e-10)
     # and the passive forces matter: coherent differs from active at the soft-pad peaks
-    soft = load_case(CASES / "class87-soft.toml")
+    soft = load_case(CASES / "class87-soft.toml", ["analysis.moving_loads=false"])
     a = np.abs(active_forces(soft, [916.0], [0.0]).transfer)
     c = np.abs(coherent_forces(soft, [916.0], [0.0]).transfer)
     assert np.max(np.abs(20 * np.log10(c / a))) > 1.0
@@ -46,7 +46,8 @@ def test_time_domain_fixed_wheels_on_one_sinusoid_match_coherent_forces():
     forces equal the coherent frequency-domain forces (and not the active ones)."""
     from evolve.timedomain import simulate_fixed, track_model
 
-    case = load_case(CASES / "class87-soft.toml", ['supports.damping_law="viscous"'])
+    case = load_case(CASES / "class87-soft.toml", ['supports.damping_law="viscous"',
+                                                   "analysis.moving_loads=false"])
     model = track_model(case)
     # wheel 1 leads: X_j - X_1 = -(p_j - p_1)
     d = -(np.asarray(case.vehicle.wheel_positions) - case.vehicle.wheel_positions[0])

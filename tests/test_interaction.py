@@ -16,7 +16,9 @@ CASES = Path(__file__).resolve().parents[1] / "cases"
 
 
 def case(name, overrides=()):
-    return load_case(CASES / f"class87-{name}.toml", overrides=list(overrides))
+    """The memo's stationary-load model (its figures); moving loads: test_moving_wiring.py."""
+    return load_case(CASES / f"class87-{name}.toml",
+                     overrides=["analysis.moving_loads=false"] + list(overrides))
 
 
 @pytest.fixture(scope="module")

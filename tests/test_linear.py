@@ -14,7 +14,8 @@ from evolve.linear import compute_linear_growth, read_linear_h5, write_linear_h5
 from evolve.wear.sinusoid import sinusoid_passage
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
-BAND = ["analysis.frequency_min=500", "analysis.frequency_max=1300"]
+#: the memo's stationary-load model (moving loads: test_moving_wiring.py)
+BAND = ["analysis.frequency_min=500", "analysis.frequency_max=1300", "analysis.moving_loads=false"]
 
 
 @pytest.fixture(scope="module")

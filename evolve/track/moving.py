@@ -198,8 +198,15 @@ def _pi_terms(beta, amp, kappa, spacing, x=None):
 
 
 def _scaled_exp1(z):
-    """``exp(z) E1(z)`` for ``Re z > 0`` (no overflow of either factor for |z| < 700)."""
-    return np.exp(z) * exp1(z)
+    """``exp(z) E1(z)`` for ``Re z > 0``: directly for ``|z| <= 100``, else the asymptotic
+    series ``(1/z) sum_k (-1)^k k!/z^k`` (5 terms, relative error < 1e-8)."""
+    z = np.asarray(z, complex)
+    big = np.abs(z) > 100
+    zs = np.where(big, 1.0, z)
+    zb = np.where(big, z, 100.0)
+    inv = 1.0 / zb
+    series = inv * (1 - inv * (1 - 2 * inv * (1 - 3 * inv * (1 - 4 * inv))))
+    return np.where(big, series, np.exp(zs) * exp1(zs))
 
 
 @dataclass(frozen=True)
@@ -229,6 +236,10 @@ class MovingLoadTrack:
         computed every ``frequency_step`` and interpolated (cubic spline, real and imaginary
         parts) to the grid, then added to the exact stationary receptance; 0 computes every
         frequency.
+    xi_limit : float
+        m. Receiver-load distances up to this get the moving-load receptance (the nodes per
+        cell are raised to resolve ``exp(-i kappa xi)``: at least ``2.5 |xi| / s``); farther
+        pairs keep the stationary one (their transfer is attenuated by the track decay).
     rotary_inertia : bool
     chunk : int
         Frequencies evaluated together (memory).
@@ -245,6 +256,7 @@ class MovingLoadTrack:
     method: str = "direct"
     extrapolate: bool = True
     frequency_step: float = 4.0
+    xi_limit: float = 30.0
     rotary_inertia: bool = True
     chunk: int = 64
     compiled: bool = True
@@ -313,7 +325,20 @@ class MovingLoadTrack:
         return exact + self._moving_minus_fixed(omega, receiver, load, exact)
 
     def _moving_minus_fixed(self, omega, receiver, load, exact=None) -> np.ndarray:
-        """``alpha(V) - alpha(0)`` by the configured method, shape ``(n_f, n_pairs)``."""
+        """``alpha(V) - alpha(0)`` by the configured method, shape ``(n_f, n_pairs)``.
+
+        Pairs farther apart than ``xi_limit`` get 0 (their transfer receptance, attenuated by
+        the track decay over that distance, keeps its stationary value).
+        """
+        far = np.abs(receiver - load) > self.xi_limit
+        if np.any(far):
+            out = np.zeros((omega.size, receiver.size), complex)
+            near = ~far
+            if np.any(near):
+                out[:, near] = self._moving_minus_fixed(
+                    omega, receiver[near], load[near],
+                    None if exact is None else exact[:, near])
+            return out
         xi = receiver - load
 
         def integral(speed):
@@ -368,8 +393,8 @@ class MovingLoadTrack:
             out[sl] = full[:, ir, ix]
         return out
 
-    def _grid(self, cells):
-        t, wg = np.polynomial.legendre.leggauss(self.nodes)
+    def _grid(self, cells, nodes=None):
+        t, wg = np.polynomial.legendre.leggauss(int(nodes or self.nodes))
         h = np.pi / self.spacing
         m = np.arange(-cells, cells + 1)
         kap = 2 * h * m[:, None] + h * t[None, :]          # (cells, nodes)
@@ -481,7 +506,8 @@ class MovingLoadTrack:
     def _integral_grid(self, omega, xt, xi, speed, cells):
         """``I[f, r, x]`` for receiver offsets *xt* and distances *xi*."""
         s = self.spacing
-        m, kap, wts = self._grid(cells)
+        nodes = max(self.nodes, int(np.ceil(2.5 * np.max(np.abs(xi), initial=0.0) / s)))
+        m, kap, wts = self._grid(cells, nodes)
         nc = m.size
         K = (2 * cells + 1) * np.pi / s
         ref = self._rail(omega)                                       # stationary free rail
