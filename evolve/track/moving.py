@@ -57,19 +57,39 @@ Damping at negative frequencies
 Numerics
 --------
 The kappa axis is cut into Brillouin cells ``[2 pi m/s - pi/s, 2 pi m/s + pi/s]``,
-``|m| <= M``, each integrated with ``n`` Gauss-Legendre nodes. The free-rail part of the
+``|m| <= M``, each integrated with Gauss-Legendre nodes. The free-rail part of the
 integrand is taken out as the stationary ``1/D0(kappa, Omega)``, whose integral is
-``G0(xi; Omega)`` in closed form; the near-real poles of the integrand (the track's
-Floquet waves at ``w = Omega + kappa V`` in every cell, found by Newton's method from the
-stationary Floquet dispersion relation, and the propagating free-rail pole of the
-subtracted term) are subtracted over their cell and its neighbours and integrated
-analytically. What is left beyond ``|kappa| = (2M+1) pi/s`` decays as ``1/kappa^2``; its
-free-rail part is added in closed form (sine and cosine integrals), the support part is
-the truncation error (tests).
+``G0(xi; Omega)`` in closed form. The near-real poles of the integrand are subtracted over
+their cell and its two neighbours and integrated analytically (a logarithm, or exponential
+integrals where ``exp(-i p xi)`` would grow): the track's Floquet waves at
+``w = Omega + kappa V``, one pair in every cell (the zeros of ``D0 (1 + k_s Pi(0))``, found by
+Newton's method from the stationary Floquet dispersion relation at the cell's centre
+frequency, with the free-rail pole of the neighbouring ``Pi(0)`` term divided out), and the
+propagating free-rail pole of the subtracted term. Beyond ``K = (2M+1) pi/s`` the free-rail
+remainder is added in closed form (its ``1/kappa^2`` asymptote; sine and cosine integrals).
 
-By default (``method = "difference"``) the moving receptance is
-``alpha_periodic(V=0) + [I(V) - I(0)]``, the exact stationary receptance plus the difference
-of the two kappa integrals computed on the same grid, so that V = 0 is exact.
+The support part decays as ``1/kappa^2`` too: the stationary receptance has a kink when the
+load is over a support, and each cell ``m`` holds a copy of the Floquet poles with weight
+``~ (k_s/s) / (kGA (2 pi m/s)^2)``. Its truncation error is ``C/M`` at low speed (where
+``K V << Omega``), smaller at high speed (there ``w`` grows with ``kappa`` and the support
+term falls off faster); Richardson extrapolation ``2 I(M) - I(M/2)`` (default) removes the
+``C/M`` part. With the defaults (M = 32, 64 nodes) the error is below 2e-3 of the point
+receptance at 60-240 km/h, 100-2000 Hz (tests; 1e-4 at V = 0 with M = 48). The "difference"
+form ``alpha_periodic(0) + I(V) - I(0)`` is also available: its error ``tail(V) - tail(0)``
+is small only while ``K V << Omega`` and it is not more accurate at operating speeds.
+
+At ``V = 0`` :class:`MovingLoadTrack` returns the :class:`PeriodicTrack` receptance exactly.
+On fine frequency grids only ``alpha(V) - alpha(0)`` is interpolated (cubic spline every
+``frequency_step`` Hz) and added to the exact stationary receptance on the grid.
+
+Orders in V
+-----------
+Mirror symmetry (``X -> -X`` with ``V -> -V``) makes point receptances at a sleeper or at
+mid-span even in V. At mid-span (a smooth point) the change is second order (4e-4 at
+120 km/h, 667 Hz, soft pad); over a sleeper, where the stationary receptance has a kink in
+the load position, the moving load averages that kink over its recent path and the change
+is first order in ``|V|`` (2e-3 at 120 km/h). Transfer receptances between wheels change
+to first order in V (Doppler-shifted waves ahead of and behind the load).
 """
 
 from __future__ import annotations
