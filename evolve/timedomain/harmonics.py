@@ -1,0 +1,28 @@
+"""Harmonic content of a passage over a sinusoid: the time-domain counterpart of ``F = H r``.
+
+For roughness ``r = Delta sin(k X)`` the force of wheel ``j`` over the section is fitted by
+least squares as ``F_j(X) = c_0 + c_s sin(k X) + c_c cos(k X)`` (the sleeper-passing
+components at ``k +- 2 pi n / s`` are orthogonal to these over a section of whole spans and
+whole wavelengths). With the convention of :mod:`evolve.interaction`
+(``F = H r``, complex amplitudes ``r -> Delta``, ``sin -> 1``, ``cos -> i``) the section
+transfer is ``H_j = (c_s + i c_c) / Delta`` (N/m), and the phase lag of the force peak behind
+the roughness trough is ``-arg H_j``. It is the span average of the force a wheel meets,
+the quantity the wear of the section integrates.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def section_transfer(result, wavelength: float, amplitude: float) -> np.ndarray:
+    """``H_j`` (N/m, complex, shape ``(n_wheels,)``) of a passage *result* over
+    ``amplitude * sin(2 pi X / wavelength)`` (m, m): module docstring."""
+    k = 2.0 * np.pi / wavelength
+    out = np.empty(result.n_wheels, dtype=complex)
+    for j in range(result.n_wheels):
+        X, F = result.path(j)
+        basis = np.stack([np.ones_like(X), np.sin(k * X), np.cos(k * X)], axis=1)
+        c = np.linalg.lstsq(basis, F, rcond=None)[0]
+        out[j] = (c[1] + 1j * c[2]) / amplitude
+    return out

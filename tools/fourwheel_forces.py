@@ -1,0 +1,99 @@
+"""Four moving wheels over a sinusoid: time-domain section forces against the frequency-domain
+coherent forces (stationary and moving-load receptances).
+
+    python tools/fourwheel_forces.py [--pad soft] [--kmh 120] [--wavelengths 0.025,0.04,0.05,0.06]
+
+For each wavelength: one settled time-domain passage of the case's four wheels over a 3 m
+section carrying 1 um of roughness (point contact, viscous law), the section transfer
+``H_j`` of every wheel (:func:`evolve.timedomain.harmonics.section_transfer`), and the
+coherent frequency-domain forces averaged over 16 wheel-1 positions in the span.
+Prints level (dB re 1 N/m) and phase lag (deg) differences per wheel.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import platform
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from evolve.case import load_case  # noqa: E402
+from evolve.interaction import coherent_forces  # noqa: E402
+from evolve.timedomain import Profile, simulate_passage, track_model  # noqa: E402
+from evolve.timedomain.harmonics import section_transfer  # noqa: E402
+from evolve.timedomain.settle import settled_run_in  # noqa: E402
+from evolve.track.moving import MovingLoadTrack  # noqa: E402
+from evolve.track.periodic import PeriodicTrack  # noqa: E402
+
+AMPLITUDE = 1e-6
+SECTION = 3.0
+
+
+def fourwheel_case(pad: str, kmh: float, extra=()):
+    return load_case(ROOT / "cases" / f"class87-{pad}.toml", [
+        'supports.damping_law="viscous"', f"operation.speed_kmh={kmh}",
+        f"evolution.section_length={SECTION}", 'timedomain.contact_filter="none"',
+        "timedomain.time_step=1.5e-5", *extra])
+
+
+def time_domain_transfer(case, wavelength, model=None):
+    """Section transfer of each wheel (N/m) after the settled run-in."""
+    model = model or track_model(case)
+    run_in = settled_run_in(case, x_start=0.0, x_end=SECTION, model=model)
+    dx = max(0.5e-3, SECTION / np.floor(SECTION / (case.operation.speed * case.timedomain.time_step)))
+    n = int(round(SECTION / dx))
+    x = (np.arange(n) + 0.5) * dx
+    prof = Profile(x0=0.5 * dx, dx=dx, heights=AMPLITUDE * np.sin(2 * np.pi * x / wavelength),
+                   period=SECTION)
+    c = dataclasses.replace(case, timedomain=dataclasses.replace(
+        case.timedomain, settle_length=run_in.settle_length))
+    res = simulate_passage(c, prof, x_start=0.0, x_end=SECTION, model=model, origin=run_in.origin)
+    assert res.loss_steps.sum() == 0
+    return section_transfer(res, wavelength, AMPLITUDE)
+
+
+def frequency_domain_transfer(case, wavelength, track=None, n_positions=16):
+    """Coherent forces per unit roughness at each wheel, averaged over wheel-1 positions."""
+    f = case.operation.speed / wavelength
+    pos = np.arange(n_positions) * case.supports.spacing / n_positions
+    h = coherent_forces(case, [f], pos, track=track).transfer[:, :, 0]      # (n_p, n_w)
+    return h.mean(axis=0)
+
+
+def compare(h_time, h_freq):
+    db = 20 * np.log10(np.abs(h_freq / h_time))
+    deg = -np.degrees(np.angle(h_freq / h_time))         # phase-lag difference
+    return db, deg
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--pad", default="soft")
+    p.add_argument("--kmh", type=float, default=120.0)
+    p.add_argument("--wavelengths", default="0.025,0.04,0.05,0.06")
+    a = p.parse_args(argv)
+    print(f"# {platform.node()} {platform.machine()} python {platform.python_version()}")
+    case = fourwheel_case(a.pad, a.kmh)
+    model = track_model(case)
+    tracks = {"stationary": PeriodicTrack(case.rail, case.supports),
+              "moving": MovingLoadTrack(case.rail, case.supports, case.operation.speed)}
+    for lam in (float(v) for v in a.wavelengths.split(",")):
+        h_t = time_domain_transfer(case, lam, model)
+        line = [f"{a.pad} {a.kmh:g} km/h {lam * 1e3:.0f} mm |H| time "
+                + " ".join(f"{20 * np.log10(abs(v)):.1f}" for v in h_t) + " dB"]
+        for name, tr in tracks.items():
+            db, deg = compare(h_t, frequency_domain_transfer(case, lam, tr))
+            line.append(f"  {name}: dB " + " ".join(f"{v:+.2f}" for v in db)
+                        + "  deg " + " ".join(f"{v:+.1f}" for v in deg))
+        print("\n".join(line), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
