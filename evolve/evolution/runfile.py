@@ -18,14 +18,21 @@ Layout (``kind = "evolution"``; every dataset has ``units`` and ``description``)
     /growth/rate      growth per band (dB per simulated passage), least-squares over the
                       snapshots; rate_per_real_passage = rate / wear_scale
 
+netCDF-4: every dimension of every dataset is an HDF5 dimension scale in the dataset's group
+or the root group (netCDF-4 resolves dimensions upwards), so each group opens with
+``xarray.open_dataset(path, group=G, engine="h5netcdf")``. Root scales ``x`` (cell centres,
+m), ``wheel`` (1-based, wheel 1 leads) and ``band_centre`` (m) serve the groups that share
+them; the group-local scales ``grid/x`` and ``snapshots/band_centre`` stay attached first
+(netCDF readers use the last scale attached to an axis). ``traffic/entry`` (0-based, the
+``summary/traffic_index`` values) labels the traffic axis. Every dataset has ``units``,
+``long_name`` and ``description``.
+
 Crash safety: the file is never modified in place. A checkpoint copies the current file into
 a temporary file in the same folder, appends the new rows, writes the new state, flushes
 and fsyncs it and moves it over the old name with ``os.replace`` (then fsyncs the folder).
 A kill at any moment leaves either the old or the new complete file. All datasets carry
 HDF5 Fletcher-32 checksums and the profile's sha256 is an attribute, so corruption is
 detected when the file is opened for resuming (:func:`open_run` with ``verify=True``).
-Axes are HDF5 dimension scales (``grid/x``, ``snapshots/passage``, ``summary/passage``,
-``snapshots/wavenumber``, ``snapshots/band_centre``).
 """
 
 from __future__ import annotations
@@ -78,17 +85,25 @@ _PER_PASSAGE = {
 }
 
 
-#: dimension scales per axis of each dataset (re-attached after every copy, see _attach_scales)
+#: dimension scales per axis of each dataset, attached in this order (netCDF readers take
+#: the last scale of an axis: the root scales, visible from every group)
 _SCALES = {
-    "state/profile": ("grid/x",),
-    "snapshots/profile": ("snapshots/passage", "grid/x"),
+    "state/profile": (("grid/x", "x"),),
+    "snapshots/profile": ("snapshots/passage", ("grid/x", "x")),
     "snapshots/psd": ("snapshots/passage", "snapshots/wavenumber"),
     "snapshots/band_level": ("snapshots/passage", "snapshots/band_centre"),
-    "growth/rate": ("snapshots/band_centre",),
-    "growth/rate_per_real_passage": ("snapshots/band_centre",),
-    **{f"summary/{name}": ("summary/passage",)
-       for name in list(_PER_PASSAGE)[1:] + list(_PER_WHEEL)},
+    "growth/rate": (("snapshots/band_centre", "band_centre"),),
+    "growth/rate_per_real_passage": (("snapshots/band_centre", "band_centre"),),
+    "traffic/share": ("traffic/entry",),
+    "traffic/speed": ("traffic/entry",),
+    "traffic/traction": ("traffic/entry",),
+    **{f"summary/{name}": ("summary/passage",) for name in list(_PER_PASSAGE)[1:]},
+    **{f"summary/{name}": ("summary/passage", "wheel") for name in _PER_WHEEL},
 }
+
+
+def _scale_names(scales) -> tuple:
+    return (scales,) if isinstance(scales, str) else scales
 
 
 def _attach_scales(f) -> None:
@@ -102,12 +117,13 @@ def _attach_scales(f) -> None:
         for attr in ("DIMENSION_LIST", "REFERENCE_LIST"):
             if attr in ds.attrs:
                 del ds.attrs[attr]
-    for scale in {sc for axes in _SCALES.values() for sc in axes}:
+    for scale in {sc for axes in _SCALES.values() for scs in axes for sc in _scale_names(scs)}:
         if "REFERENCE_LIST" in f[scale].attrs:
             del f[scale].attrs["REFERENCE_LIST"]
     for name, axes in _SCALES.items():
-        for axis, scale in enumerate(axes):
-            f[name].dims[axis].attach_scale(f[scale])
+        for axis, scales in enumerate(axes):
+            for sc in _scale_names(scales):
+                f[name].dims[axis].attach_scale(f[sc])
 
 
 def _growth(f) -> None:
@@ -165,8 +181,8 @@ def profile_sha256(profile: np.ndarray) -> str:
 
 
 def _ds(group, name, data=None, *, units, description, shape=None, maxshape=None,
-        dtype="f8", chunks=None):
-    """A checksummed (Fletcher-32, chunked) dataset with units and description."""
+        dtype="f8", chunks=None, long_name=None):
+    """A checksummed (Fletcher-32, chunked) dataset with units, long_name and description."""
     if data is not None:
         data = np.asarray(data)
         shape = data.shape
@@ -176,6 +192,7 @@ def _ds(group, name, data=None, *, units, description, shape=None, maxshape=None
     ds = group.create_dataset(name, shape=shape, dtype=dtype, data=data, maxshape=maxshape,
                               chunks=chunks, fletcher32=True)
     ds.attrs["units"] = units
+    ds.attrs["long_name"] = long_name or description
     ds.attrs["description"] = description
     return ds
 
@@ -288,12 +305,23 @@ def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
                 "numpy_version": np.__version__, "h5py_version": h5py.__version__,
                 "python_version": platform.python_version(),
             })
+            # root scales, seen from every group (netCDF-4 resolves dimensions upwards)
+            _ds(f, "x", grid.x, units="m", long_name="position along the rail X",
+                description="cell centres along the rail").make_scale("x")
+            _ds(f, "wheel", np.arange(1, n_w + 1), units="1", long_name="wheel number",
+                description="wheel number, wheel 1 leads").make_scale("wheel")
+            _ds(f, "band_centre", centres, units="m", long_name="band centre wavelength",
+                description="exact 1/3-octave centre wavelength 10^(-n/10) m"
+                ).make_scale("band_centre")
             g = f.create_group("grid")
             x = _ds(g, "x", grid.x, units="m", description="cell centres along the rail")
             x.make_scale("x")
             from .traffic import resolve_traffic
             tr = resolve_traffic(case)
             t = f.create_group("traffic")
+            _ds(t, "entry", np.arange(len(tr)), units="1", long_name="traffic entry",
+                description="index of the traffic entry (summary/traffic_index)"
+                ).make_scale("entry")
             _ds(t, "share", [c.share for c in tr], units="1", description="share of passages")
             _ds(t, "speed", [c.speed for c in tr], units="m/s", description="vehicle speed")
             _ds(t, "traction", [c.traction for c in tr], units="N",
