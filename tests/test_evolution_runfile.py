@@ -270,3 +270,65 @@ def test_second_writer_is_refused(tmp_path, capsys):
     assert main(["resume", str(run), "--passes", "1", "--quiet"]) == 0
     assert main(["resume", str(tmp_path / "none.h5")]) == 2
     assert "file not found" in one_error_line(capsys)
+
+
+def test_checkpoints_append_without_copying_the_file(tmp_path, monkeypatch):
+    """One whole-file copy per process (the spare), then every checkpoint appends."""
+    import evolve.evolution.runfile as rf
+
+    copies = []
+    real = rf.shutil.copyfile
+    monkeypatch.setattr(rf.shutil, "copyfile", lambda a, b: copies.append(a) or real(a, b))
+    case = write_case(tmp_path, passes=12, checkpoint_interval=1, snapshot_interval=3)
+    run = tmp_path / "r.h5"
+    assert main(["run", str(case), "-o", str(run), "--quiet"]) == 0
+    assert len(copies) == 1
+    assert stale_temporaries(run) == []  # the spare is removed at the end
+    with h5py.File(run) as f:
+        assert np.array_equal(f["summary/passage"][...], np.arange(1, 13))
+        assert np.array_equal(f["snapshots/passage"][...], [0, 3, 6, 9, 12])
+        assert f["state/profile"].dims[0][0].name == "/grid/x"
+
+
+def test_sigkill_during_appends_leaves_a_file_that_resumes_bit_identically(tmp_path):
+    """Kill a run that checkpoints after every passage (most of its time is in checkpoints)
+    at random moments, many times; each time the file verifies and resumes."""
+    passes = 400
+    case = write_case(tmp_path, passes=passes, checkpoint_interval=1, snapshot_interval=7,
+                      wear_scale=1.0)
+    killed, ref = tmp_path / "killed.h5", tmp_path / "ref.h5"
+    rng = np.random.default_rng(11)
+    kills, done = 0, 0
+    args = ["run", str(case), "-o", str(killed), "--passes", str(passes), "--quiet"]
+    while kills < 12:
+        proc = subprocess.Popen([sys.executable, "-m", "evolve", *args],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
+        try:
+            ok = _wait_for_passages(killed, done + 1, proc)
+            if ok is None:
+                break  # reached the target before the kill
+            assert ok
+            time.sleep(float(rng.uniform(0.0, 0.05)))
+            proc.send_signal(signal.SIGKILL)
+            proc.wait(10)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+        kills += 1
+        state = open_run(killed)  # verified: checksums, profile sha256, case
+        assert state.passages_done >= done
+        done = state.passages_done
+        with h5py.File(killed) as f:
+            assert f["summary/passage"].shape[0] == done
+            assert np.array_equal(f["snapshots/profile"][-1] if done % 7 == 0 else
+                                  f["state/profile"][...], state.profile)
+        args = ["resume", str(killed), "--quiet"]
+    assert kills >= 8
+    assert main(["resume", str(killed), "--quiet"]) == 0
+    assert stale_temporaries(killed) == []
+    assert main(["run", str(case), "-o", str(ref), "--quiet"]) == 0
+    with h5py.File(killed) as fk, h5py.File(ref) as fr:
+        assert int(fk.attrs["passages_done"]) == passes
+        for name in ("state/profile", "summary/passage", "summary/mean_wear",
+                     "snapshots/passage", "snapshots/band_level", "growth/rate"):
+            assert np.array_equal(fk[name][...], fr[name][...], equal_nan=True), name

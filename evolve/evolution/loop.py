@@ -5,7 +5,8 @@ through the engine and sets ``r <- r + wear_scale * wear``. After passage ``n + 
 snapshot is taken when ``(n + 1) % snapshot_interval == 0`` and a checkpoint is written
 when ``(n + 1) % checkpoint_interval == 0``, at the target, and when a stop was requested
 (SIGINT/SIGTERM, :mod:`.signals`). Nothing but the rows since the last checkpoint is kept
-in memory. The profile, the passage count and the seed determine the rest of the run, so a
+in memory (and those of the checkpoint before, which the run file's spare copy lacks, see
+:class:`~.runfile.RunFileWriter`). The profile, the passage count and the seed determine the rest of the run, so a
 resumed run continues bit-identically.
 
 Hooks: callables ``hook(passage, profile, summary, condition)`` run after each passage
@@ -23,7 +24,7 @@ import numpy as np
 
 from ..errors import EdgeRegimeError, NumericsError
 from .engine import PassageEngine
-from .runfile import Pending, PassageRecord, write_checkpoint
+from .runfile import Pending, PassageRecord, RunFileWriter
 from .signals import StopOnSignal
 from .traffic import resolve_traffic, traffic_index
 
@@ -64,61 +65,66 @@ def run_passages(path, engine: PassageEngine, profile: np.ndarray, *, passages_d
     done = passages_done
     t_start = time.perf_counter()
 
+    writer = RunFileWriter(path)
+
     def checkpoint():
-        write_checkpoint(path, passages_done=done, profile=profile,
-                         run_time=run_time + time.perf_counter() - t_start,
-                         pending=pending, target_passes=target)
+        writer.checkpoint(passages_done=done, profile=profile,
+                          run_time=run_time + time.perf_counter() - t_start,
+                          pending=pending, target_passes=target)
         pending.clear()
         for h in hooks.checkpoint:
             h(done)
 
-    written = done
-    while done < target and not stop.requested:
-        cond = conditions[traffic_index(e.seed, done, shares)]
-        t0 = time.perf_counter()
-        view = profile.view()
-        view.flags.writeable = False  # engines read the profile, never change it
-        try:
-            wear, summary = engine.passage(view, cond)
-        except EdgeRegimeError as exc:
+    try:
+        written = done
+        while done < target and not stop.requested:
+            cond = conditions[traffic_index(e.seed, done, shares)]
+            t0 = time.perf_counter()
+            view = profile.view()
+            view.flags.writeable = False  # engines read the profile, never change it
+            try:
+                wear, summary = engine.passage(view, cond)
+            except EdgeRegimeError as exc:
+                checkpoint()
+                raise EdgeRegimeError(f"passage {done + 1}: {exc} (checkpoint after passage "
+                                      f"{done} written)") from None
+            wear = np.asarray(wear, dtype=float)
+            if wear.shape != profile.shape:
+                raise RuntimeError(f"engine {engine.name}: wear of shape {wear.shape}, "
+                                   f"profile {profile.shape}")
+            increment = e.wear_scale * wear
+            if not np.all(np.isfinite(increment)):
+                checkpoint()
+                raise NumericsError(f"passage {done + 1}: non-finite wear (evolution.wear_scale "
+                                    f"{e.wear_scale:g} too large?); checkpoint after passage "
+                                    f"{done} written")
+            shape = float(np.max(np.abs(increment - increment.mean())))
+            rms = float(np.std(profile))
+            if shape > max(rms, 1e-6):
+                # one passage reshaping the rail by more than its roughness: the evolution step
+                # (wear_scale) is unstable, and what follows would not be physics
+                checkpoint()
+                raise NumericsError(f"evolution.wear_scale: passage {done + 1} would change the "
+                                    f"profile shape by {shape:.3g} m, more than its rms "
+                                    f"{rms:.3g} m; reduce wear_scale (checkpoint after passage "
+                                    f"{done} written)")
+            profile = profile + increment
+            done += 1
+            pending.records.append(PassageRecord(done, cond, summary, time.perf_counter() - t0,
+                                                 shape))
+            if done % e.snapshot_interval == 0:
+                pending.snapshots.append((done, profile.copy()))
+            for h in hooks.passage:
+                h(done, profile, summary, cond)
+            if done % e.checkpoint_interval == 0 or done == target or stop.requested:
+                checkpoint()
+                written = done
+            if progress is not None:
+                progress.update(done)
+        if written != done or pending:
             checkpoint()
-            raise EdgeRegimeError(f"passage {done + 1}: {exc} (checkpoint after passage "
-                                  f"{done} written)") from None
-        wear = np.asarray(wear, dtype=float)
-        if wear.shape != profile.shape:
-            raise RuntimeError(f"engine {engine.name}: wear of shape {wear.shape}, "
-                               f"profile {profile.shape}")
-        increment = e.wear_scale * wear
-        if not np.all(np.isfinite(increment)):
-            checkpoint()
-            raise NumericsError(f"passage {done + 1}: non-finite wear (evolution.wear_scale "
-                                f"{e.wear_scale:g} too large?); checkpoint after passage "
-                                f"{done} written")
-        shape = float(np.max(np.abs(increment - increment.mean())))
-        rms = float(np.std(profile))
-        if shape > max(rms, 1e-6):
-            # one passage reshaping the rail by more than its roughness: the evolution step
-            # (wear_scale) is unstable, and what follows would not be physics
-            checkpoint()
-            raise NumericsError(f"evolution.wear_scale: passage {done + 1} would change the "
-                                f"profile shape by {shape:.3g} m, more than its rms "
-                                f"{rms:.3g} m; reduce wear_scale (checkpoint after passage "
-                                f"{done} written)")
-        profile = profile + increment
-        done += 1
-        pending.records.append(PassageRecord(done, cond, summary, time.perf_counter() - t0,
-                                             shape))
-        if done % e.snapshot_interval == 0:
-            pending.snapshots.append((done, profile.copy()))
-        for h in hooks.passage:
-            h(done, profile, summary, cond)
-        if done % e.checkpoint_interval == 0 or done == target or stop.requested:
-            checkpoint()
-            written = done
-        if progress is not None:
-            progress.update(done)
-    if written != done or pending:
-        checkpoint()
-    elif stop.requested and done == passages_done:
-        checkpoint()  # stopped before the first passage: record the run time
+        elif stop.requested and done == passages_done:
+            checkpoint()  # stopped before the first passage: record the run time
+    finally:
+        writer.close()
     return LoopResult(done, profile, stop.exit_status, run_time + time.perf_counter() - t_start)

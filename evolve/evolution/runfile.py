@@ -27,12 +27,21 @@ them; the group-local scales ``grid/x`` and ``snapshots/band_centre`` stay attac
 ``summary/traffic_index`` values) labels the traffic axis. Every dataset has ``units``,
 ``long_name`` and ``description``.
 
-Crash safety: the file is never modified in place. A checkpoint copies the current file into
-a temporary file in the same folder, appends the new rows, writes the new state, flushes
-and fsyncs it and moves it over the old name with ``os.replace`` (then fsyncs the folder).
-A kill at any moment leaves either the old or the new complete file. All datasets carry
-HDF5 Fletcher-32 checksums and the profile's sha256 is an attribute, so corruption is
-detected when the file is opened for resuming (:func:`open_run` with ``verify=True``).
+Crash safety: the run file under its name is never modified in place. A checkpoint brings a
+second copy of the run file, the *spare* ``.NAME.spare.tmp`` (the previous checkpoint's
+file), up to date by appending the rows it lacks to its resizable datasets and rewriting
+the small state (profile, counters, growth fit); it then flushes and fsyncs the spare and
+moves it over the name with ``os.replace`` (then fsyncs the folder); the replaced file,
+kept by a hard link, becomes the next spare. A kill at any moment leaves the old or the
+new complete file under the name; a spare a kill may have left half-written is removed
+under the run lock (:func:`run_lock`) and rebuilt by one whole-file copy at the first
+checkpoint of the next process. The work per checkpoint is the rows since the last two
+checkpoints plus the state: constant in the run length. (Without hard links, every
+checkpoint copies the file.) A reader should not keep the run file open across checkpoints
+of a running evolution: the file it holds becomes the spare and is written to. All state
+datasets carry HDF5 Fletcher-32 checksums and the profile's sha256 is an attribute, so
+corruption is detected when the file is opened for resuming (:func:`open_run` with
+``verify=True``).
 """
 
 from __future__ import annotations
@@ -44,6 +53,7 @@ import hashlib
 import json
 import os
 import platform
+import shutil
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -102,27 +112,11 @@ _SCALES = {
 }
 
 
-def _scale_names(scales) -> tuple:
-    return (scales,) if isinstance(scales, str) else scales
-
-
 def _attach_scales(f) -> None:
-    """Attach the dimension scales of :data:`_SCALES`.
-
-    ``h5py`` copies between files keep the dimension-list attributes as references into
-    the old file; they are removed first and the scales attached anew.
-    """
-    for name in _SCALES:
-        ds = f[name]
-        for attr in ("DIMENSION_LIST", "REFERENCE_LIST"):
-            if attr in ds.attrs:
-                del ds.attrs[attr]
-    for scale in {sc for axes in _SCALES.values() for scs in axes for sc in _scale_names(scs)}:
-        if "REFERENCE_LIST" in f[scale].attrs:
-            del f[scale].attrs["REFERENCE_LIST"]
+    """Attach the dimension scales of :data:`_SCALES` (once, when the file is created)."""
     for name, axes in _SCALES.items():
         for axis, scales in enumerate(axes):
-            for sc in _scale_names(scales):
+            for sc in (scales,) if isinstance(scales, str) else scales:
                 f[name].dims[axis].attach_scale(f[sc])
 
 
@@ -375,61 +369,128 @@ def _append(ds, rows: np.ndarray) -> None:
     ds[n:] = rows
 
 
+def _append_pending(f, pending: Pending) -> None:
+    """Append the rows and snapshots of *pending* to the open run file *f*."""
+    if pending.records:
+        sm = f["summary"]
+        recs = pending.records
+        cols = {
+            "passage": [r.passage for r in recs],
+            "traffic_index": [r.condition.index for r in recs],
+            "speed": [r.condition.speed for r in recs],
+            "traction": [r.condition.traction for r in recs],
+            "wall_time": [r.wall_time for r in recs],
+            "shape_increment": [r.shape_increment for r in recs],
+        }
+        for name, values in cols.items():
+            ds = sm[name]
+            _append(ds, np.asarray(values, dtype=ds.dtype))
+        for name in _PER_WHEEL:
+            ds = sm[name]
+            _append(ds, np.stack([np.asarray(getattr(r.summary, name))
+                                  for r in recs]).astype(ds.dtype))
+    if pending.snapshots:
+        sn = f["snapshots"]
+        grid = Grid(f["grid/x"].shape[0], float(f.attrs["cell_size"]))
+        centres = sn["band_centre"][...]
+        passages, profiles, psds, levels = [], [], [], []
+        for passage, prof in pending.snapshots:
+            spec, bands = _spectra(prof, grid, centres)
+            passages.append(passage)
+            profiles.append(prof)
+            psds.append(spec.psd)
+            levels.append(bands.level_db)
+        _append(sn["passage"], np.array(passages))
+        _append(sn["profile"], np.stack(profiles))
+        _append(sn["psd"], np.stack(psds))
+        _append(sn["band_level"], np.stack(levels))
+
+
+def _write_state(f, *, passages_done, profile, run_time, target_passes) -> None:
+    f.attrs["passages_done"] = int(passages_done)
+    f.attrs["run_time"] = float(run_time)
+    if target_passes is not None:
+        f.attrs["target_passes"] = int(target_passes)
+    f.attrs["profile_sha256"] = profile_sha256(profile)
+    f["state/profile"][...] = profile
+
+
+class RunFileWriter:
+    """Checkpoints of one run file by one process (under :func:`run_lock`).
+
+    Each :meth:`checkpoint` appends the rows since the spare's state to the spare, writes the
+    new state into it and moves it over the run file; the replaced file becomes the spare
+    (module docstring). :meth:`close` removes the spare. The rows of the last checkpoint are
+    kept (the spare lags one checkpoint behind), so memory stays bounded.
+    """
+
+    def __init__(self, path: str | os.PathLike):
+        self.path = Path(path)
+        self.spare = self.path.with_name(f".{self.path.name}.spare.tmp")
+        self._old = self.path.with_name(f".{self.path.name}.old.tmp")
+        self._lag: Pending | None = None  # what the spare lacks; None: no spare
+
+    def checkpoint(self, *, passages_done: int, profile: np.ndarray, run_time: float,
+                   pending: Pending, target_passes: int | None = None) -> None:
+        """Make *path* the run file after *passages_done* passages (atomically)."""
+        import h5py
+
+        if self._lag is None:  # first checkpoint of this writer: one whole-file copy
+            work = _temp_beside(self.path)
+            shutil.copyfile(self.path, work)
+            missing = [pending]
+        else:
+            work = self.spare
+            missing = [self._lag, pending]
+        try:
+            rows = Pending([r for part in missing for r in part.records],
+                           [sn for part in missing for sn in part.snapshots])
+            with h5py.File(work, "r+") as f:
+                _append_pending(f, rows)
+                _write_state(f, passages_done=passages_done, profile=profile,
+                             run_time=run_time, target_passes=target_passes)
+                if rows.snapshots:
+                    _growth(f)
+            _fsync_path(work)
+            keep = self._keep_old()
+            os.replace(work, self.path)
+            _fsync_path(self.path.parent if str(self.path.parent) else Path("."), directory=True)
+        except BaseException:
+            self._lag = None
+            if work.exists():
+                work.unlink()
+            raise
+        if keep:
+            os.replace(self._old, self.spare)
+            self._lag = Pending(list(pending.records), list(pending.snapshots))
+        else:
+            self._lag = None
+
+    def _keep_old(self) -> bool:
+        """Hard-link the current file as the next spare (False where links fail)."""
+        self._old.unlink(missing_ok=True)
+        try:
+            os.link(self.path, self._old)
+        except OSError:
+            return False
+        return True
+
+    def close(self) -> None:
+        """Remove the spare (the run file stays)."""
+        self._lag = None
+        self.spare.unlink(missing_ok=True)
+        self._old.unlink(missing_ok=True)
+
+
 def write_checkpoint(path: str | os.PathLike, *, passages_done: int, profile: np.ndarray,
                      run_time: float, pending: Pending, target_passes: int | None = None) -> None:
-    """Write a new complete run file: the old one plus *pending* rows and the new state.
-
-    The old file is only read; the new one replaces it atomically (see module docstring).
-    """
-    import h5py
-
-    p = Path(path)
-    tmp = _temp_beside(p)
+    """One checkpoint without a spare: a whole-file copy (see :class:`RunFileWriter`)."""
+    w = RunFileWriter(path)
     try:
-        with h5py.File(p, "r") as src, h5py.File(tmp, "w") as dst:
-            for key, value in src.attrs.items():
-                dst.attrs[key] = value
-            for name in src:
-                src.copy(src[name], dst, name=name)
-            dst.attrs["passages_done"] = int(passages_done)
-            dst.attrs["run_time"] = float(run_time)
-            if target_passes is not None:
-                dst.attrs["target_passes"] = int(target_passes)
-            dst.attrs["profile_sha256"] = profile_sha256(profile)
-            dst["state/profile"][...] = profile
-            if pending.records:
-                sm = dst["summary"]
-                recs = pending.records
-                cols = {
-                    "passage": [r.passage for r in recs],
-                    "traffic_index": [r.condition.index for r in recs],
-                    "speed": [r.condition.speed for r in recs],
-                    "traction": [r.condition.traction for r in recs],
-                    "wall_time": [r.wall_time for r in recs],
-                    "shape_increment": [r.shape_increment for r in recs],
-                }
-                for name, values in cols.items():
-                    _append(sm[name], np.asarray(values, dtype=sm[name].dtype))
-                for name in _PER_WHEEL:
-                    _append(sm[name], np.stack([np.asarray(getattr(r.summary, name))
-                                                for r in recs]).astype(sm[name].dtype))
-            if pending.snapshots:
-                sn = dst["snapshots"]
-                x = dst["grid/x"]
-                grid = Grid(x.shape[0], float(dst.attrs["cell_size"]))
-                centres = sn["band_centre"][...]
-                for passage, prof in pending.snapshots:
-                    spec, bands = _spectra(prof, grid, centres)
-                    _append(sn["passage"], np.array([passage]))
-                    _append(sn["profile"], prof[None, :])
-                    _append(sn["psd"], spec.psd[None, :])
-                    _append(sn["band_level"], bands.level_db[None, :])
-                _growth(dst)
-            _attach_scales(dst)
-        _commit(tmp, p)
+        w.checkpoint(passages_done=passages_done, profile=profile, run_time=run_time,
+                     pending=pending, target_passes=target_passes)
     finally:
-        if tmp.exists():
-            tmp.unlink()
+        w.close()
 
 
 def _verify_datasets(f, where: Path) -> None:
