@@ -154,8 +154,12 @@ def write_linear_h5(result: LinearGrowth, path) -> None:
                 "sum of G over the wheels of one vehicle passage", dims=(pos, fr))
         dataset(f, "growth_rate_mean", result.growth_mean, "1",
                 "wheel-summed G averaged over the wheel-1 positions", dims=(fr,))
+        reg = scale(f, "edge_regime", np.arange(len(result.edge_names)), "1",
+                    "index of the wear-kernel edge regime (names in attribute names)")
+        reg.attrs["names"] = json.dumps(list(result.edge_names))
         ec = dataset(f, "edge_counts", result.edge_counts, "1",
-                     "wear-kernel edge-regime step counts per evaluation")
+                     "wear-kernel edge-regime step counts per evaluation",
+                     dims=(*dims3, reg))
         ec.attrs["names"] = json.dumps(list(result.edge_names))
 
 

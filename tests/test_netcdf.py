@@ -63,3 +63,24 @@ def test_run_file_opens_in_xarray(tmp_path):
         assert list(s.passage.values) == [1, 2, 3, 4, 5]
         assert sn.profile.dims == ("passage", "x")
         assert sn.band_level.dims == ("passage", "band_centre")
+
+
+def test_linear_file_opens_in_xarray(tmp_path):
+    lin = tmp_path / "lin.h5"
+    assert main(["linear", str(ROOT / "cases" / "class87-stiff.toml"), "-o", str(lin),
+                 "--set", "analysis.frequency_min=900", "--set", "analysis.frequency_max=1000",
+                 "--set", "analysis.frequency_step=10"]) == 0
+    assert check_netcdf(lin) >= 12
+    with xr.open_dataset(lin, engine="h5netcdf") as ds:
+        assert ds.growth_rate.dims == ("position", "wheel", "frequency")
+        assert ds.edge_counts.dims == ("position", "wheel", "frequency", "edge_regime")
+        assert ds.frequency.attrs["units"] == "Hz"
+
+
+def test_passage_file_opens_in_xarray(tmp_path):
+    out = tmp_path / "pass.h5"
+    assert main(["passage", str(ROOT / "cases" / "class87-medium.toml"), "-o", str(out),
+                 "--sine", "0.04,1e-6", "--x-end", "0.2"]) == 0
+    assert check_netcdf(out) >= 10
+    with xr.open_dataset(out, engine="h5netcdf") as ds:
+        assert ds.force.dims == ("wheel", "time") and list(ds.wheel.values) == [1, 2, 3, 4]

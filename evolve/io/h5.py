@@ -6,8 +6,10 @@ Conventions for every file the package writes:
   ``"evolution"``), ``case_name``, ``case_toml`` (the case file text as read),
   ``case_overrides`` (the ``--set`` list), ``case_json`` (all resolved SI values),
   ``case_fingerprint`` (sha256 of ``case_json``), ``variant`` (``slip_boundary/transient_slip``);
-* every dataset has a ``units`` attribute (SI, ``"1"`` when dimensionless) and a
-  ``description``; axes are HDF5 dimension scales.
+* every dataset has a ``units`` attribute (SI, ``"1"`` when dimensionless), a CF
+  ``long_name`` and a ``description``; every axis of every dataset is an HDF5 dimension
+  scale in the dataset's group or a parent group, so the files read as netCDF-4
+  (``xarray.open_dataset(path, group=G, engine="h5netcdf")``).
 
 Files are written to a temporary name in the same folder and moved into place with
 ``os.replace``, so an interrupted write never leaves a half-written file under the name.
@@ -40,13 +42,18 @@ def write_case_attrs(f, case, kind: str) -> None:
     f.attrs["damping_law"] = case.supports.damping_law
 
 
-def dataset(group, name: str, data, units: str, description: str = "", dims=(), **kw):
-    """Create dataset *name* with ``units`` / ``description`` and attach dimension scales.
+def dataset(group, name: str, data, units: str, description: str = "", dims=(),
+            long_name: str = "", **kw):
+    """Create dataset *name* with ``units``, ``long_name`` (default: the description) and
+    ``description``, and attach dimension scales.
 
-    *dims* lists, per axis, an existing dataset to use as that axis's scale (or None).
+    *dims* lists, per axis, an existing dataset to use as that axis's scale (or None). For
+    netCDF-4 readers (xarray with h5netcdf) every axis needs a scale in the dataset's group
+    or a parent group.
     """
     ds = group.create_dataset(name, data=np.asarray(data), **kw)
     ds.attrs["units"] = units
+    ds.attrs["long_name"] = long_name or description or name
     if description:
         ds.attrs["description"] = description
     for axis, scale in enumerate(dims):
@@ -55,9 +62,9 @@ def dataset(group, name: str, data, units: str, description: str = "", dims=(), 
     return ds
 
 
-def scale(group, name: str, data, units: str, description: str = ""):
-    """Create a 1-D dataset and make it a dimension scale."""
-    ds = dataset(group, name, data, units, description)
+def scale(group, name: str, data, units: str, description: str = "", long_name: str = ""):
+    """Create a 1-D dataset and make it a dimension scale (netCDF dimension *name*)."""
+    ds = dataset(group, name, data, units, description, long_name=long_name)
     ds.make_scale(name)
     return ds
 
