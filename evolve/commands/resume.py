@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from .common import add_set_argument
-from .run import add_run_options, check_passes, drive
+from .run import add_run_options, check_passes, cli_progress, report
 
 HELP = "continue an evolution run file (N more passages, or up to its target)"
 
@@ -20,35 +20,22 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from ..evolution.runfile import run_lock
+    from ..case import load_case
+    from ..evolution.api import resume_evolution
+    from ..evolution.signals import StopOnSignal
 
     n = check_passes(args.passes)
     if args.overrides and not args.case:
         raise InputError("--set: only with --case (the run file records its own case)")
     if not Path(args.runfile).is_file():
         raise InputError(f"{args.runfile}: file not found")
-    with run_lock(args.runfile):
-        return _resume(args, n)
-
-
-def _resume(args, n) -> int:
-    from ..case import load_case
-    from ..evolution.engine import build_engine
-    from ..evolution.runfile import open_run
-
-    state = open_run(args.runfile)
-    if args.case:
-        other = load_case(args.case, overrides=args.overrides)
-        if other.fingerprint() != state.case.fingerprint():
-            raise InputError(f"{state.path}: the run is of case {state.case.name!r} "
-                             f"(fingerprint {state.case.fingerprint()[:12]}...), not of "
-                             f"{args.case} ({other.fingerprint()[:12]}...)")
-    target = state.passages_done + n if n else state.target_passes
-    if target <= state.passages_done:
+    case = load_case(args.case, overrides=args.overrides) if args.case else None
+    with StopOnSignal() as stop:
+        result = resume_evolution(args.runfile, passes=n, case=case,
+                                  progress=cli_progress(args.quiet, args.runfile), stop=stop)
+    if result.passages_done == result.started and not result.exit_status:
         if not args.quiet:
-            print(f"evolve: {state.path}: run complete ({state.passages_done} passages); "
+            print(f"evolve: {args.runfile}: run complete ({result.passages_done} passages); "
                   "use --passes N for more")
         return 0
-    engine = build_engine(state.case, state.grid)
-    return drive(state.path, engine, state.profile, passages_done=state.passages_done,
-                 target=target, run_time=state.run_time, quiet=args.quiet)
+    return report(result, args.runfile, args.quiet)

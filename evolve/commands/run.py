@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 
 from ..errors import InputError
+from ..evolution.progress import progress_factory as cli_progress
 from .common import add_case_arguments, case_from_args, check_output_path
 
 HELP = "run the multi-pass evolution of a case into an HDF5 run file"
@@ -30,44 +31,29 @@ def check_passes(n) -> int | None:
     return n
 
 
-def drive(path, engine, profile, *, passages_done: int, target: int, run_time: float,
-          quiet: bool) -> int:
-    """Run the loop with signal handling and progress; the command's exit status."""
-    from ..evolution.loop import run_passages
-    from ..evolution.progress import Progress
-    from ..evolution.signals import StopOnSignal
-
-    progress = Progress(passages_done, target, quiet=quiet)
-    progress.message(f"{engine.case.name}: {engine.name} engine, passages "
-                     f"{passages_done + 1}..{target} into {path}")
-    with StopOnSignal() as stop:
-        try:
-            result = run_passages(path, engine, profile, passages_done=passages_done,
-                                  target=target, run_time=run_time, progress=progress,
-                                  stop=stop)
-        finally:
-            progress.close()
+def report(result, path, quiet: bool) -> int:
+    """Print how the loop ended; the command's exit status."""
     if result.exit_status:
         name = {130: "SIGINT", 143: "SIGTERM"}.get(result.exit_status, "a signal")
         # reported even with --quiet: the run did not reach its target
         print(f"evolve: stopped by {name} after passage {result.passages_done}; "
               f"checkpoint written to {path}", file=sys.stderr)
-    else:
-        progress.message(f"{result.passages_done} passages in {path} "
-                         f"({result.run_time:.1f} s computing)")
+    elif not quiet:
+        print(f"evolve: {result.passages_done} passages in {path} "
+              f"({result.run_time:.1f} s computing)", file=sys.stderr)
     return result.exit_status
 
 
 def run(args) -> int:
-    from ..evolution.api import start_run
-    from ..evolution.runfile import run_lock
+    from ..evolution.api import run_evolution
+    from ..evolution.signals import StopOnSignal
 
     case = case_from_args(args)
     out = check_output_path(args.output, "-o")
     if out.exists() and not args.force:
         raise InputError(f"-o {out}: file exists (use --force to overwrite)")
     n = check_passes(args.passes) or case.evolution.passes
-    with run_lock(out):
-        engine, profile, n = start_run(case, out, passes=n, force=args.force)
-        return drive(out, engine, profile, passages_done=0, target=n, run_time=0.0,
-                     quiet=args.quiet)
+    with StopOnSignal() as stop:
+        result = run_evolution(case, out, passes=n, force=args.force,
+                               progress=cli_progress(args.quiet, out), stop=stop)
+    return report(result, out, args.quiet)

@@ -1,4 +1,7 @@
-"""Programmatic evolution runs (used by sweeps): run a case into a run file, summarise it."""
+"""Evolution runs from Python: start, run or resume a run file, summarise it.
+
+The ``run`` and ``resume`` commands, sweeps and the package API (:mod:`evolve.api`) call these.
+"""
 
 from __future__ import annotations
 
@@ -27,18 +30,73 @@ def start_run(case: Case, path, *, passes: int | None = None, force: bool = Fals
     return engine, profile, n
 
 
-def run_evolution(case: Case, path, *, passes: int | None = None, force: bool = True):
+def _drive(path, engine, profile, *, passages_done, target, run_time, progress, stop):
+    from .loop import run_passages
+
+    prog = progress(engine, passages_done, target) if progress is not None else None
+    try:
+        return run_passages(path, engine, profile, passages_done=passages_done, target=target,
+                            run_time=run_time, progress=prog, stop=stop)
+    finally:
+        if prog is not None and hasattr(prog, "close"):
+            prog.close()
+
+
+def run_evolution(case: Case, path, *, passes: int | None = None, force: bool = True,
+                  progress=None, stop=None):
     """Run ``passes`` (default ``evolution.passes``) passages of *case* into run file *path*.
 
-    No signal handling and no progress output: a caller (a sweep worker) owns those.
-    Returns the loop result.
+    *progress*: None, or ``progress(engine, passages_done, target)`` returning an object
+    with ``update(done)`` (and optionally ``close()``). *stop*: a
+    :class:`~.signals.StopOnSignal` the caller entered, or None (no signal handling).
+    Returns the :class:`~.loop.LoopResult`.
     """
-    from .loop import run_passages
     from .runfile import run_lock
 
     with run_lock(path):
         engine, profile, n = start_run(case, path, passes=passes, force=force)
-        return run_passages(path, engine, profile, passages_done=0, target=n)
+        return _drive(path, engine, profile, passages_done=0, target=n, run_time=0.0,
+                      progress=progress, stop=stop)
+
+
+def plan_resume(path, *, passes: int | None = None, case: Case | None = None):
+    """Open run file *path* for resuming: ``(state, target)``.
+
+    *passes*: this many more passages (default: up to the recorded target). *case*: refuse
+    (InputError) unless the run is of this case. Call it under :func:`~.runfile.run_lock`.
+    """
+    from ..errors import InputError
+    from .runfile import open_run
+
+    state = open_run(path)
+    if case is not None and case.fingerprint() != state.case.fingerprint():
+        raise InputError(f"{state.path}: the run is of case {state.case.name!r} "
+                         f"(fingerprint {state.case.fingerprint()[:12]}...), not of "
+                         f"{case.source or case.name} ({case.fingerprint()[:12]}...)")
+    if passes is not None and passes < 1:
+        raise InputError(f"passes: must be >= 1 (got {passes})")
+    target = state.passages_done + passes if passes else state.target_passes
+    return state, target
+
+
+def resume_evolution(path, *, passes: int | None = None, case: Case | None = None,
+                     progress=None, stop=None):
+    """Continue run file *path* (see :func:`plan_resume`), bit-identically to an
+    uninterrupted run. A run already at its target is left as it is. Returns the
+    :class:`~.loop.LoopResult`; arguments as :func:`run_evolution`.
+    """
+    from .engine import build_engine
+    from .loop import LoopResult
+    from .runfile import run_lock
+
+    with run_lock(path):
+        state, target = plan_resume(path, passes=passes, case=case)
+        if target <= state.passages_done:
+            return LoopResult(state.passages_done, state.profile, 0, state.run_time,
+                              state.passages_done)
+        engine = build_engine(state.case, state.grid)
+        return _drive(state.path, engine, state.profile, passages_done=state.passages_done,
+                      target=target, run_time=state.run_time, progress=progress, stop=stop)
 
 
 def evolution_summary(path) -> dict:

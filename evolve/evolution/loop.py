@@ -37,6 +37,7 @@ class LoopResult:
     profile: np.ndarray
     exit_status: int      #: 0, or 128 + signal when stopped by SIGINT/SIGTERM
     run_time: float       #: s, accumulated (including earlier runs of the file)
+    started: int = 0      #: passages done when the call started
 
 
 @dataclass
@@ -127,4 +128,5 @@ def run_passages(path, engine: PassageEngine, profile: np.ndarray, *, passages_d
             checkpoint()  # stopped before the first passage: record the run time
     finally:
         writer.close()
-    return LoopResult(done, profile, stop.exit_status, run_time + time.perf_counter() - t_start)
+    return LoopResult(done, profile, stop.exit_status, run_time + time.perf_counter() - t_start,
+                      passages_done)

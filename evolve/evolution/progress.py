@@ -70,3 +70,16 @@ class Progress:
             self.stream.write("\n")
             self.stream.flush()
         self._open = False
+
+
+def progress_factory(quiet: bool, path):
+    """A *progress* argument for :func:`~.api.run_evolution`: the start line (engine,
+    passages, run file *path*) and a :class:`Progress` on stderr."""
+
+    def make(engine, passages_done, target):
+        progress = Progress(passages_done, target, quiet=quiet)
+        progress.message(f"{engine.case.name}: {engine.name} engine, passages "
+                         f"{passages_done + 1}..{target} into {path}")
+        return progress
+
+    return make
