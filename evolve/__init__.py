@@ -1,5 +1,9 @@
 """evolve: time-domain, multi-pass short-pitch rail corrugation evolution engine.
 
+Python API (see :mod:`evolve.api`): :func:`load_case`, :func:`run`, :func:`resume`,
+:func:`open_run` (a :class:`Run`), :func:`open_datasets` (xarray), :func:`linear`,
+:func:`compare`.
+
 Conventions (used throughout the package)
 -----------------------------------------
 * SI units everywhere (m, N, s, kg, Pa, Hz). Case files convert only at the edge, in keys
@@ -16,3 +20,15 @@ Conventions (used throughout the package)
 """
 
 __version__ = "0.1.0"
+
+#: the Python API (:mod:`evolve.api`), imported on first use
+__all__ = ["Case", "Run", "load_case", "run", "resume", "open_run", "linear", "compare",
+           "open_datasets"]
+
+
+def __getattr__(name):
+    if name in __all__:
+        from . import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module 'evolve' has no attribute {name!r}")

@@ -44,6 +44,10 @@ class Comparison:
     def common(self) -> np.ndarray:
         return np.isfinite(self.run_growth) & np.isfinite(self.linear_growth)
 
+    def plot(self, path) -> None:
+        """Write the figure of :func:`plot_comparison` to *path* (PNG, PDF, SVG)."""
+        plot_comparison(self, path)
+
     def metrics(self) -> dict:
         """Agreement figures (JSON-serialisable)."""
         ok = self.common
