@@ -248,7 +248,7 @@ def test_info_and_plot(tmp_path, capsys):
     assert "profile sha256" in capsys.readouterr().out
     out = tmp_path / "plots"
     assert main(["plot", str(run), "-o", str(out)]) == 0
-    for name in ("profile.png", "spectrogram.png", "growth.png"):
+    for name in ("profile.png", "spectrogram.png", "waterfall.png", "growth.png"):
         assert (out / name).stat().st_size > 1000
     assert main(["plot", str(run), "-o", str(tmp_path / "no" / "dir")]) == 2
 

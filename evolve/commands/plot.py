@@ -1,4 +1,5 @@
-"""``evolve plot RUN.h5 [-o DIR]``: profile, 1/3-octave spectrogram, growth per band."""
+"""``evolve plot RUN.h5 [-o DIR]``: profile, 1/3-octave spectrogram and waterfall, growth
+per band."""
 
 from __future__ import annotations
 
@@ -10,7 +11,8 @@ from ..errors import InputError
 
 EMPTY_BAND_DB = -100.0  #: dB re 1 um: a band below this level at the start held no roughness
 
-HELP = "plot an evolution run file: profile, spectrogram vs passages, growth per band"
+HELP = ("plot an evolution run file: profile, spectrogram and waterfall of the 1/3-octave "
+        "spectrum vs passages, growth per band")
 
 
 def add_arguments(parser) -> None:
@@ -84,6 +86,8 @@ def run(args) -> int:
     ax.set_title(title, fontsize=9)
     plotting.save(fig, out / "spectrogram.png")
 
+    waterfall(plt, d, title, out / "waterfall.png")
+
     fig, ax = plt.subplots(figsize=(7, 4))
     lam = d["centre"] * 1e3
     # a band that held only round-off at the start "grows" by tens of dB per passage while
@@ -99,5 +103,60 @@ def run(args) -> int:
     ax.set_ylabel("growth (dB per simulated passage)")
     ax.set_title(title + f"\nleast-squares over {d['passage'].size} snapshots", fontsize=9)
     plotting.save(fig, out / "growth.png")
-    print(f"evolve: wrote {out / 'profile.png'}, {out / 'spectrogram.png'}, {out / 'growth.png'}")
+    print(f"evolve: wrote {out / 'profile.png'}, {out / 'spectrogram.png'}, "
+          f"{out / 'waterfall.png'}, {out / 'growth.png'}")
     return 0
+
+
+WATERFALL_LINES = 12  #: snapshots drawn at most (evenly spread, first and last included)
+
+
+def waterfall(plt, d: dict, title: str, path: Path) -> None:
+    """The 1/3-octave spectrum of the snapshots stacked by passage (a waterfall).
+
+    x: band centre wavelength (log); each snapshot's spectrum is drawn on a baseline at its
+    passage number, its height the band level above the lowest level shown, scaled so that
+    the whole level range spans three line spacings (scale bar: dB re 1 um); a line hides
+    the parts of later lines below it. Bands that held no roughness at the start (below
+    EMPTY_BAND_DB) are left out.
+    """
+    from .. import plotting
+
+    passage, level = d["passage"], d["level"]
+    keep = np.flatnonzero(level[0] > EMPTY_BAND_DB)
+    lam = d["centre"][keep] * 1e3
+    rows = np.unique(np.linspace(0, passage.size - 1, min(WATERFALL_LINES, passage.size))
+                     .round().astype(int))
+    lv = level[np.ix_(rows, keep)]
+    fig, ax = plt.subplots(figsize=(7, 5.5))
+    if lam.size and np.isfinite(lv).any():
+        lo, hi = np.nanmin(lv), np.nanmax(lv)
+        spacing = (passage[rows[-1]] - passage[rows[0]]) / max(1, rows.size - 1) or 1.0
+        scale = 3 * spacing / max(hi - lo, 1e-9)  # passages per dB
+        cmap = plt.get_cmap("viridis")
+        for k, i in enumerate(rows[::-1]):  # back (last snapshot) to front
+            base = float(passage[i])
+            y = base + (lv[rows.size - 1 - k] - lo) * scale
+            z = 2 * k
+            ax.fill_between(lam, base, y, color="white", zorder=z)
+            ax.plot(lam, y, color=cmap(i / max(1, passage.size - 1)), lw=1.3, zorder=z + 1)
+        # scale bar: 10 dB (or the whole range if smaller), at the left edge
+        bar = 10.0 if hi - lo >= 10 else hi - lo
+        x0 = lam.min() * 0.93
+        y0 = float(passage[rows[0]])
+        ax.plot([x0, x0], [y0, y0 + bar * scale], color="k", lw=2, zorder=100)
+        ax.annotate(f"{bar:.3g} dB", (x0, y0 + bar * scale / 2), xytext=(-4, 0),
+                    textcoords="offset points", ha="right", va="center", fontsize=8)
+        ax.set_xlim(lam.min() * 0.8, lam.max() * 1.05)
+        ax.set_ylim(y0 - 0.3 * spacing, float(passage[rows[-1]]) + (hi - lo) * scale * 1.05)
+    ax.set_xscale("log")
+    from matplotlib.ticker import FuncFormatter
+
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(FuncFormatter(
+        lambda v, _: f"{v:g}" if f"{v:.1g}"[0] in "25" else ""))
+    ax.set_xlabel("1/3-octave band centre wavelength (mm)")
+    ax.set_ylabel("passages (baseline of each spectrum)")
+    ax.set_title(title + f"\n1/3-octave level, {rows.size} of {passage.size} snapshots",
+                 fontsize=9)
+    plotting.save(fig, path)
