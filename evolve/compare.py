@@ -18,7 +18,7 @@ ratio run / linear at the band where the linear growth is largest.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -39,6 +39,13 @@ class Comparison:
     speeds: tuple[float, ...]      #: m/s, traffic entries
     shares: tuple[float, ...]
     damping_law: str = "hysteretic"  #: of the linear model (the run's)
+    #: the linear model's curves per traffic entry: (speed m/s, wavelength m, G (1) per
+    #: vehicle passage, wheel-summed and averaged over the wheel-1 positions)
+    linear_curves: tuple = ()
+    #: per-band flags shaded in :func:`plot_comparison`: label -> bool array over the
+    #: bands (e.g. bands outside the contact model; full-sliding bands of the linear
+    #: result go here too once it reports them)
+    band_flags: dict = field(default_factory=dict)
 
     @property
     def common(self) -> np.ndarray:
@@ -148,28 +155,49 @@ def compare_run(run_path, linear_path=None) -> Comparison:
                                      contact=dataclasses.replace(case.contact, traction=t.traction))
         _same_physics(case_t, d["attrs"], str(linear_path))
         linear = band_average_db(d["wavelength"], d["growth_rate_mean"], centres, wear_scale)
+        curves = [(t.speed, d["wavelength"], d["growth_rate_mean"])]
     else:
         linear = np.zeros(len(centres))
+        curves = []
         for t in traffic:
             case_t = case.with_overrides([f"operation.speed_kmh={t.speed * 3.6!r}",
                                           f"contact.traction={t.traction!r}"])
             lg = compute_linear_growth(case_t)
             linear += t.share * band_average_db(lg.wavelength, lg.growth_mean, centres, wear_scale)
+            curves.append((t.speed, lg.wavelength, lg.growth_mean))
     return Comparison(band_centre=centres, run_growth=run_growth, linear_growth=linear,
                       wear_scale=wear_scale, passages_done=state.passages_done,
                       damping_law=case.supports.damping_law,
                       speeds=tuple(t.speed for t in traffic),
-                      shares=tuple(t.share for t in traffic))
+                      shares=tuple(t.share for t in traffic), linear_curves=tuple(curves),
+                      band_flags=validity_flags(state.case, centres))
+
+
+#: label of the bands :func:`validity_flags` marks
+OUTSIDE_CONTACT_MODEL = "shorter than the contact patch (outside the contact model)"
+
+
+def validity_flags(case, centres) -> dict:
+    """Bands outside the range the run resolves: shorter than the contact patch ``2a`` at
+    the largest static load (outside the wear kernel's validity) or than four cells."""
+    from .contact2d import static_half_lengths
+
+    patch = 2 * float(static_half_lengths(case).max())
+    return {OUTSIDE_CONTACT_MODEL: (centres < patch) | (centres < 4 * case.evolution.cell_size)}
 
 
 def plot_comparison(cmp: Comparison, path) -> None:
-    """Band growth of the run and of the linear model vs wavelength."""
+    """Two panels over wavelength: (left) the run's band growth and the linear model's band
+    average, dB per simulated passage; (right) the linear G per vehicle passage and the
+    run's growth per band as the same quantity, ``(10^(rate / 20) - 1) / wear_scale`` per
+    real passage, drawn over each band's extent. Bands in ``cmp.band_flags`` are shaded
+    (one colour per flag, :func:`shade_bands`)."""
     from .plotting import pyplot, save
 
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.2))
     lam = cmp.band_centre * 1e3
-    ax.semilogx(lam, cmp.run_growth, "o-", label="time-domain evolution run")
+    ax.semilogx(lam, cmp.run_growth, "o-", label="evolution run")
     ax.semilogx(lam, cmp.linear_growth, "s--", label="linear model (band average)")
     ax.axhline(0, color="0.5", lw=0.8)
     ax.set_xlabel("1/3-octave band centre wavelength (mm)")
@@ -178,5 +206,38 @@ def plot_comparison(cmp: Comparison, path) -> None:
     corr = "n/a" if m.get("correlation") is None else f"{m['correlation']:.2f}"
     ax.set_title(f"{m['passages_done']} passages, wear scale {cmp.wear_scale:g}: "
                  f"correlation {corr}", fontsize=10)
-    ax.legend(fontsize=8)
+
+    lo, hi = lam * 2 ** (-1 / 6), lam * 2 ** (1 / 6)
+    for speed, wl, g in cmp.linear_curves:
+        order = np.argsort(wl)
+        bx.semilogx(np.asarray(wl)[order] * 1e3, np.asarray(g)[order], lw=1,
+                    label=f"linear G, {speed * 3.6:g} km/h")
+    g_run = (10 ** (cmp.run_growth / 20) - 1) / cmp.wear_scale
+    for j in range(lam.size):
+        bx.plot([lo[j], hi[j]], [g_run[j]] * 2, color="C3", lw=2.5,
+                label="evolution run, per band" if j == 0 else None)
+    bx.axhline(0, color="0.5", lw=0.8)
+    bx.set_xscale("log")
+    bx.set_xlabel("wavelength (mm)")
+    bx.set_ylabel("G per real vehicle passage (1)")
+    bx.set_title("linear G beside the run's growth per band", fontsize=10)
+    from matplotlib.ticker import FuncFormatter
+
+    for axis in (ax, bx):
+        shade_bands(axis, cmp)
+        axis.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        axis.legend(fontsize=8)
+    fig.tight_layout()
     save(fig, path)
+
+
+def shade_bands(ax, cmp: Comparison) -> None:
+    """Shade the bands of each flag in ``cmp.band_flags`` (the hook for more flags)."""
+    lam = cmp.band_centre * 1e3
+    colours = ["0.85", "#f6d3a8", "#c9dcf0", "#d9c9f0"]
+    for k, (label, mask) in enumerate(cmp.band_flags.items()):
+        first = True
+        for j in np.flatnonzero(np.asarray(mask)):
+            ax.axvspan(lam[j] * 2 ** (-1 / 6), lam[j] * 2 ** (1 / 6), lw=0, zorder=0,
+                       color=colours[k % len(colours)], label=label if first else None)
+            first = False
