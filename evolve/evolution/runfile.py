@@ -1,22 +1,28 @@
 """The HDF5 run file of an evolution and its atomic checkpoints.
 
-Layout (``kind = "evolution"``; every dataset has ``units`` and ``description``)::
+Layout (``kind = "evolution"``; every dataset has ``units``, ``long_name`` and
+``description``; [dims] name each axis's netCDF dimension)::
 
     /                 case attributes (evolve.io.h5.write_case_attrs), runfile_format,
                       dynamics, engine, wear_scale, seed, passages_done, target_passes,
                       run_time (s), profile_sha256, created, numpy/h5py/python versions
+    /x, /wheel,       root dimension scales: cell centres (m), wheel number (1 leads),
+    /band_centre      1/3-octave centre wavelengths (m)
     /grid/x           cell centres (m)
-    /traffic/...      resolved traffic entries: share, speed (m/s), traction (N)
-    /state/profile    current profile r (m, positive downwards) after passages_done
-    /summary/...      one row per passage: passage, traffic_index, speed, traction,
+    /traffic/...      resolved traffic entries [entry]: entry (scale, 0-based), share,
+                      speed (m/s), traction (N)
+    /state/profile    current profile r (m, positive downwards) after passages_done [x]
+    /summary/...      one row per passage [passage] or [passage, wheel]: passage (scale),
+                      traffic_index, speed, traction,
                       peak_force, mean_force (N), mean_wear (m) per wheel, contact_loss,
                       full_slip, non_hertzian (steps) per wheel, wall_time (s),
                       shape_increment (m)
-    /snapshots/...    passage, profile (m) every snapshot_interval passages (and 0),
-                      narrow-band psd (m^3 vs wavenumber 1/m), band_level (dB re 1 um vs
-                      band_centre m)
-    /growth/rate      growth per band (dB per simulated passage), least-squares over the
-                      snapshots; rate_per_real_passage = rate / wear_scale
+    /snapshots/...    passage (scale), profile (m) [passage, x] every snapshot_interval
+                      passages (and 0), narrow-band psd (m^3) [passage, wavenumber (scale,
+                      1/m)], band_level (dB re 1 um) [passage, band_centre (scale, m)]
+    /growth/rate      growth per band (dB per simulated passage) [band_centre],
+                      least-squares over the snapshots; rate_per_real_passage = rate /
+                      wear_scale
 
 netCDF-4: every dimension of every dataset is an HDF5 dimension scale in the dataset's group
 or the root group (netCDF-4 resolves dimensions upwards), so each group opens with
