@@ -1,8 +1,8 @@
 """evolve: time-domain, multi-pass short-pitch rail corrugation evolution engine.
 
 Python API (see :mod:`evolve.api`): :func:`load_case`, :func:`run`, :func:`resume`,
-:func:`open_run` (a :class:`Run`), :func:`open_datasets` (xarray), :func:`linear`,
-:func:`compare`.
+:func:`open_run` (a :class:`Run`), :func:`open_datasets` (xarray), :func:`linear_growth`,
+:func:`compare_run`.
 
 Conventions (used throughout the package)
 -----------------------------------------
@@ -22,7 +22,7 @@ Conventions (used throughout the package)
 __version__ = "0.1.0"
 
 #: the Python API (:mod:`evolve.api`), imported on first use
-__all__ = ["Case", "Run", "load_case", "run", "resume", "open_run", "linear", "compare",
+__all__ = ["Case", "Run", "load_case", "run", "resume", "open_run", "linear_growth", "compare_run",
            "open_datasets"]
 
 

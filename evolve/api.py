@@ -7,8 +7,8 @@ Exported at the top level (``import evolve``)::
     run = evolve.run(case, "run.h5")          # or evolve.resume("run.h5", passes=10)
     run.growth                                # dB per simulated passage, per band
     ds = run.to_xarray("snapshots")           # pip install evolve[xarray]
-    lin = evolve.linear(case)                 # LinearGrowth: G per wheel and frequency
-    cmp = evolve.compare(run)                 # Comparison: run vs linear per band
+    lin = evolve.linear_growth(case)          # LinearGrowth: G per wheel and frequency
+    cmp = evolve.compare_run(run)             # Comparison: run vs linear per band
 
 All quantities are SI (m, N, s, Hz); levels in dB re 1 um (1/3-octave bands). The
 command-line tools (``evolve run``, ``resume``, ``linear``, ``compare``) call the same
@@ -25,7 +25,7 @@ import numpy as np
 
 from .case import Case, load_case
 
-__all__ = ["Case", "Run", "load_case", "run", "resume", "open_run", "linear", "compare",
+__all__ = ["Case", "Run", "load_case", "run", "resume", "open_run", "linear_growth", "compare_run",
            "open_datasets"]
 
 
@@ -92,8 +92,8 @@ class Run:
         return open_datasets(self.path)
 
     def compare(self, linear_path=None):
-        """:func:`compare` of this run."""
-        return compare(self, linear_path)
+        """:func:`compare_run` of this run."""
+        return compare_run(self, linear_path)
 
 
 def open_run(path: str | os.PathLike, *, verify: bool = True) -> Run:
@@ -160,7 +160,7 @@ def _progress(on: bool, path):
     return progress_factory(False, path) if on else None
 
 
-def linear(case: Case | str | os.PathLike, *, output: str | os.PathLike | None = None,
+def linear_growth(case: Case | str | os.PathLike, *, output: str | os.PathLike | None = None,
            frequency_hz=None):
     """The linear frequency-domain growth model of *case*: a
     :class:`~evolve.linear.LinearGrowth` (``frequency`` Hz, ``wavelength`` m,
@@ -176,14 +176,14 @@ def linear(case: Case | str | os.PathLike, *, output: str | os.PathLike | None =
     return result
 
 
-def compare(run: Run | str | os.PathLike, linear_path=None):
+def compare_run(run: Run | str | os.PathLike, linear_path=None):
     """Growth per band of an evolution run beside the linear model: a
     :class:`~evolve.compare.Comparison` (``band_centre`` m, ``run_growth`` and
     ``linear_growth`` dB per simulated passage, ``metrics()``, ``plot(path)``).
     *linear_path*: an ``evolve linear`` file of the same case (default: computed)."""
-    from .compare import compare_run
+    from .compare import compare_run as _compare
 
-    return compare_run(run.path if isinstance(run, Run) else run, linear_path)
+    return _compare(run.path if isinstance(run, Run) else run, linear_path)
 
 
 def open_datasets(path: str | os.PathLike, group: str | None = None):

@@ -41,3 +41,11 @@ def test_readme_python_example_runs(tmp_path, monkeypatch, capsys):
     assert np.array_equal(one.profile, run.profile)
     with pytest.raises(InputError, match="exists"):
         evolve.run(ns["case"], "one.h5")
+
+
+def test_api_names_are_not_shadowed_by_submodules():
+    import evolve.compare  # noqa: F401  (submodules become package attributes on import)
+    import evolve.linear  # noqa: F401
+
+    for name in evolve.__all__:
+        assert not isinstance(getattr(evolve, name), type(evolve)), name
