@@ -332,3 +332,54 @@ def test_sigkill_during_appends_leaves_a_file_that_resumes_bit_identically(tmp_p
         for name in ("state/profile", "summary/passage", "summary/mean_wear",
                      "snapshots/passage", "snapshots/band_level", "growth/rate"):
             assert np.array_equal(fk[name][...], fr[name][...], equal_nan=True), name
+
+
+_DIE_AT = r"""
+import os, sys
+import evolve.evolution.runfile as rf
+stage, nth = sys.argv[1], int(sys.argv[2])
+calls = {"n": 0}
+
+def die_on_nth(real):
+    def wrapped(*a, **k):
+        calls["n"] += 1
+        if calls["n"] == nth:
+            os._exit(9)  # as abrupt as SIGKILL: no flush, no cleanup
+        return real(*a, **k)
+    return wrapped
+
+if stage == "append":      # half the rows of a checkpoint appended to the spare
+    real = rf._append
+    rf._append = die_on_nth(real)
+elif stage == "state":     # rows appended, state not yet written
+    rf._write_state = die_on_nth(rf._write_state)
+elif stage == "replace":   # spare complete, before it replaces the run file / after
+    rf.os.replace = die_on_nth(rf.os.replace)
+elif stage == "link":
+    rf.os.link = die_on_nth(rf.os.link)
+from evolve.cli import main
+sys.exit(main(sys.argv[3:]))
+"""
+
+
+@pytest.mark.parametrize("stage, nth", [("append", 40), ("append", 47), ("state", 3),
+                                        ("link", 3), ("replace", 5), ("replace", 6)])
+def test_death_at_each_step_of_a_checkpoint_leaves_the_old_or_new_file(tmp_path, stage, nth):
+    case = write_case(tmp_path, passes=12, checkpoint_interval=2, snapshot_interval=3,
+                      wear_scale=1.0)
+    run, ref = tmp_path / "r.h5", tmp_path / "ref.h5"
+    proc = subprocess.run([sys.executable, "-c", _DIE_AT, stage, str(nth), "run", str(case),
+                           "-o", str(run), "--quiet"], cwd=ROOT, capture_output=True)
+    assert proc.returncode == 9, proc.stderr.decode()[-1000:]
+    state = open_run(run)  # complete and verified
+    assert 0 < state.passages_done < 12 and state.passages_done % 2 == 0
+    with h5py.File(run) as f:
+        assert f["summary/passage"].shape[0] == state.passages_done
+    assert stale_temporaries(run)  # the spare (and maybe a link) left behind
+    assert main(["resume", str(run), "--quiet"]) == 0
+    assert stale_temporaries(run) == []
+    assert main(["run", str(case), "-o", str(ref), "--quiet"]) == 0
+    with h5py.File(run) as fk, h5py.File(ref) as fr:
+        for name in ("state/profile", "summary/passage", "summary/mean_wear",
+                     "snapshots/passage", "snapshots/profile", "growth/rate"):
+            assert np.array_equal(fk[name][...], fr[name][...], equal_nan=True), name
