@@ -248,7 +248,7 @@ def test_info_and_plot(tmp_path, capsys):
     assert "profile sha256" in capsys.readouterr().out
     out = tmp_path / "plots"
     assert main(["plot", str(run), "-o", str(out)]) == 0
-    for name in ("profile.png", "spectrogram.png", "growth.png"):
+    for name in ("profile.png", "spectrogram.png", "waterfall.png", "growth.png"):
         assert (out / name).stat().st_size > 1000
     assert main(["plot", str(run), "-o", str(tmp_path / "no" / "dir")]) == 2
 
@@ -270,3 +270,116 @@ def test_second_writer_is_refused(tmp_path, capsys):
     assert main(["resume", str(run), "--passes", "1", "--quiet"]) == 0
     assert main(["resume", str(tmp_path / "none.h5")]) == 2
     assert "file not found" in one_error_line(capsys)
+
+
+def test_checkpoints_append_without_copying_the_file(tmp_path, monkeypatch):
+    """One whole-file copy per process (the spare), then every checkpoint appends."""
+    import evolve.evolution.runfile as rf
+
+    copies = []
+    real = rf.shutil.copyfile
+    monkeypatch.setattr(rf.shutil, "copyfile", lambda a, b: copies.append(a) or real(a, b))
+    case = write_case(tmp_path, passes=12, checkpoint_interval=1, snapshot_interval=3)
+    run = tmp_path / "r.h5"
+    assert main(["run", str(case), "-o", str(run), "--quiet"]) == 0
+    assert len(copies) == 1
+    assert stale_temporaries(run) == []  # the spare is removed at the end
+    with h5py.File(run) as f:
+        assert np.array_equal(f["summary/passage"][...], np.arange(1, 13))
+        assert np.array_equal(f["snapshots/passage"][...], [0, 3, 6, 9, 12])
+        assert f["state/profile"].dims[0][0].name == "/grid/x"
+
+
+def test_sigkill_during_appends_leaves_a_file_that_resumes_bit_identically(tmp_path):
+    """Kill a run that checkpoints after every passage (most of its time is in checkpoints)
+    at random moments, many times; each time the file verifies and resumes."""
+    passes = 400
+    case = write_case(tmp_path, passes=passes, checkpoint_interval=1, snapshot_interval=7,
+                      wear_scale=1.0)
+    killed, ref = tmp_path / "killed.h5", tmp_path / "ref.h5"
+    rng = np.random.default_rng(11)
+    kills, done = 0, 0
+    args = ["run", str(case), "-o", str(killed), "--passes", str(passes), "--quiet"]
+    while kills < 12:
+        proc = subprocess.Popen([sys.executable, "-m", "evolve", *args],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
+        try:
+            ok = _wait_for_passages(killed, done + 1, proc)
+            if ok is None:
+                break  # reached the target before the kill
+            assert ok
+            time.sleep(float(rng.uniform(0.0, 0.05)))
+            proc.send_signal(signal.SIGKILL)
+            proc.wait(10)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+        kills += 1
+        state = open_run(killed)  # verified: checksums, profile sha256, case
+        assert state.passages_done >= done
+        done = state.passages_done
+        with h5py.File(killed) as f:
+            assert f["summary/passage"].shape[0] == done
+            assert np.array_equal(f["snapshots/profile"][-1] if done % 7 == 0 else
+                                  f["state/profile"][...], state.profile)
+        args = ["resume", str(killed), "--quiet"]
+    assert kills >= 8
+    assert main(["resume", str(killed), "--quiet"]) == 0
+    assert stale_temporaries(killed) == []
+    assert main(["run", str(case), "-o", str(ref), "--quiet"]) == 0
+    with h5py.File(killed) as fk, h5py.File(ref) as fr:
+        assert int(fk.attrs["passages_done"]) == passes
+        for name in ("state/profile", "summary/passage", "summary/mean_wear",
+                     "snapshots/passage", "snapshots/band_level", "growth/rate"):
+            assert np.array_equal(fk[name][...], fr[name][...], equal_nan=True), name
+
+
+_DIE_AT = r"""
+import os, sys
+import evolve.evolution.runfile as rf
+stage, nth = sys.argv[1], int(sys.argv[2])
+calls = {"n": 0}
+
+def die_on_nth(real):
+    def wrapped(*a, **k):
+        calls["n"] += 1
+        if calls["n"] == nth:
+            os._exit(9)  # as abrupt as SIGKILL: no flush, no cleanup
+        return real(*a, **k)
+    return wrapped
+
+if stage == "append":      # half the rows of a checkpoint appended to the spare
+    real = rf._append
+    rf._append = die_on_nth(real)
+elif stage == "state":     # rows appended, state not yet written
+    rf._write_state = die_on_nth(rf._write_state)
+elif stage == "replace":   # spare complete, before it replaces the run file / after
+    rf.os.replace = die_on_nth(rf.os.replace)
+elif stage == "link":
+    rf.os.link = die_on_nth(rf.os.link)
+from evolve.cli import main
+sys.exit(main(sys.argv[3:]))
+"""
+
+
+@pytest.mark.parametrize("stage, nth", [("append", 40), ("append", 47), ("state", 3),
+                                        ("link", 3), ("replace", 5), ("replace", 6)])
+def test_death_at_each_step_of_a_checkpoint_leaves_the_old_or_new_file(tmp_path, stage, nth):
+    case = write_case(tmp_path, passes=12, checkpoint_interval=2, snapshot_interval=3,
+                      wear_scale=1.0)
+    run, ref = tmp_path / "r.h5", tmp_path / "ref.h5"
+    proc = subprocess.run([sys.executable, "-c", _DIE_AT, stage, str(nth), "run", str(case),
+                           "-o", str(run), "--quiet"], cwd=ROOT, capture_output=True)
+    assert proc.returncode == 9, proc.stderr.decode()[-1000:]
+    state = open_run(run)  # complete and verified
+    assert 0 < state.passages_done < 12 and state.passages_done % 2 == 0
+    with h5py.File(run) as f:
+        assert f["summary/passage"].shape[0] == state.passages_done
+    assert stale_temporaries(run)  # the spare (and maybe a link) left behind
+    assert main(["resume", str(run), "--quiet"]) == 0
+    assert stale_temporaries(run) == []
+    assert main(["run", str(case), "-o", str(ref), "--quiet"]) == 0
+    with h5py.File(run) as fk, h5py.File(ref) as fr:
+        for name in ("state/profile", "summary/passage", "summary/mean_wear",
+                     "snapshots/passage", "snapshots/profile", "growth/rate"):
+            assert np.array_equal(fk[name][...], fr[name][...], equal_nan=True), name
