@@ -21,25 +21,31 @@ from pathlib import Path
 
 from .errors import InputError
 from .io import read_text
-from .schema import apply_override, field, load_section, parse_override, section_to_dict
+from .schema import (INT64_MAX, apply_override, field, load_section, parse_override,
+                     section_to_dict)
 
 KMH = 1.0 / 3.6  #: km/h -> m/s
 MICRO = 1e-6     #: um -> m
+MAX_WHEELS = 64   #: wheels on one rail (a train of 16 four-wheel vehicles)
+MAX_LIST = 1000   #: values of a list key (bands, sines, wheel-1 positions)
+MAX_TRAFFIC = 1000  #: [[traffic]] entries
+MAX_NAME = 128    #: characters of case.name
+MAX_PASSES = 10 ** 9  #: simulated passages of one run (evolution.passes, --passes)
 
 
 @dataclass(frozen=True)
 class Rail:
     """Rail as a Timoshenko beam (one rail)."""
 
-    youngs_modulus: float = field(unit="Pa", check="positive")
-    shear_modulus: float = field(unit="Pa", check="positive")
-    density: float = field(unit="kg/m^3", check="positive")
-    area: float = field(unit="m^2", check="positive")
-    second_moment: float = field(unit="m^4", check="positive", doc="bending, about the horizontal axis")
-    shear_coefficient: float = field(unit="1", check="positive")
-    loss_factor: float = field(0.0, unit="1", check="nonnegative")
+    youngs_modulus: float = field(bounds=(1e9, 1e13), unit="Pa", check="positive")
+    shear_modulus: float = field(bounds=(1e8, 1e13), unit="Pa", check="positive")
+    density: float = field(bounds=(500.0, 3e4), unit="kg/m^3", check="positive")
+    area: float = field(bounds=(1e-5, 0.1), unit="m^2", check="positive")
+    second_moment: float = field(bounds=(1e-9, 1e-2), unit="m^4", check="positive", doc="bending, about the horizontal axis")
+    shear_coefficient: float = field(bounds=(0.01, 1.0), unit="1", check="positive")
+    loss_factor: float = field(0.0, bounds=(0.0, 2.0), unit="1", check="nonnegative")
     reference_frequency: float = field(
-        1000.0, unit="Hz", check="positive",
+        1000.0, bounds=(1.0, 1e5), unit="Hz", check="positive",
         doc="viscous damping law only: frequency at which the rail's Kelvin-Voigt damping "
             "equals the loss factor")
 
@@ -59,15 +65,15 @@ class Supports:
     damping equal to its loss factor at ``rail.reference_frequency``.
     """
 
-    spacing: float = field(unit="m", check="positive")
-    pad_stiffness: float = field(unit="N/m", check="positive")
-    pad_loss_factor: float = field(unit="1", check="nonnegative")
-    sleeper_mass: float = field(unit="kg", check="positive", doc="half sleeper (one rail seat)")
-    ballast_stiffness: float = field(unit="N/m", check="positive")
-    ballast_loss_factor: float = field(unit="1", check="nonnegative")
+    spacing: float = field(bounds=(0.05, 5.0), unit="m", check="positive")
+    pad_stiffness: float = field(bounds=(1e4, 1e11), unit="N/m", check="positive")
+    pad_loss_factor: float = field(bounds=(0.0, 10.0), unit="1", check="nonnegative")
+    sleeper_mass: float = field(bounds=(1.0, 1e4), unit="kg", check="positive", doc="half sleeper (one rail seat)")
+    ballast_stiffness: float = field(bounds=(1e4, 1e11), unit="N/m", check="positive")
+    ballast_loss_factor: float = field(bounds=(0.0, 10.0), unit="1", check="nonnegative")
     damping_law: str = field("hysteretic", choices=("hysteretic", "viscous"))
-    pad_reference_frequency: float = field(1000.0, unit="Hz", check="positive")
-    ballast_reference_frequency: float = field(100.0, unit="Hz", check="positive")
+    pad_reference_frequency: float = field(1000.0, bounds=(1.0, 1e5), unit="Hz", check="positive")
+    ballast_reference_frequency: float = field(100.0, bounds=(1.0, 1e5), unit="Hz", check="positive")
 
 
 @dataclass(frozen=True)
@@ -75,11 +81,12 @@ class Vehicle:
     """Wheels on one rail. Scalars for mass/load apply to every wheel."""
 
     wheel_positions: tuple[float, ...] = field(
-        unit="m", doc="distance of each wheel behind the leading wheel 1 (increasing); in the "
+        bounds=(-1e3, 1e3), max_items=MAX_WHEELS, unit="m",
+        doc="distance of each wheel behind the leading wheel 1 (increasing); in the "
                       "time domain wheel i runs at X_1 - (p_i - p_1), the vehicle moving to +X")
-    wheel_mass: tuple[float, ...] = field(unit="kg", check="positive", doc="unsprung mass per wheel")
-    static_load: tuple[float, ...] = field(unit="N", check="positive", doc="per wheel")
-    wheel_radius: float = field(unit="m", check="positive")
+    wheel_mass: tuple[float, ...] = field(bounds=(1.0, 1e5), max_items=MAX_WHEELS, unit="kg", check="positive", doc="unsprung mass per wheel")
+    static_load: tuple[float, ...] = field(bounds=(1.0, 1e7), max_items=MAX_WHEELS, unit="N", check="positive", doc="per wheel")
+    wheel_radius: float = field(bounds=(0.05, 5.0), unit="m", check="positive")
 
     @property
     def n_wheels(self) -> int:
@@ -90,7 +97,7 @@ class Vehicle:
 class Hertz:
     """Nonlinear Hertz contact spring ``F = coefficient * delta**1.5``."""
 
-    coefficient: float = field(unit="N/m^1.5", check="positive")
+    coefficient: float = field(bounds=(1e6, 1e14), unit="N/m^1.5", check="positive")
 
     def stiffness(self, load: float) -> float:
         """Linearised contact stiffness dF/ddelta at *load* (N/m): ``1.5 C^(2/3) F^(1/3)``."""
@@ -112,13 +119,13 @@ class Contact:
     curvature) or ``fail`` (stop with an error).
     """
 
-    half_width: float = field(unit="m", check="positive", doc="b, half the contact width")
-    youngs_modulus: float = field(unit="Pa", check="positive")
-    poisson_ratio: float = field(unit="1", check="fraction")
-    friction: float = field(unit="1", check="positive")
-    traction: float = field(unit="N", check="nonnegative", doc="Q per wheel")
-    wear_coefficient: float = field(unit="kg/(N m)", check="nonnegative", doc="K")
-    rail_density: float = field(unit="kg/m^3", check="positive", doc="rho in eq. 20")
+    half_width: float = field(bounds=(1e-5, 0.2), unit="m", check="positive", doc="b, half the contact width")
+    youngs_modulus: float = field(bounds=(1e9, 1e13), unit="Pa", check="positive")
+    poisson_ratio: float = field(bounds=(0.0, 0.5), unit="1", check="fraction")
+    friction: float = field(bounds=(1e-3, 2.0), unit="1", check="positive")
+    traction: float = field(bounds=(0.0, 1e7), unit="N", check="nonnegative", doc="Q per wheel")
+    wear_coefficient: float = field(bounds=(0.0, 1e-3), unit="kg/(N m)", check="nonnegative", doc="K")
+    rail_density: float = field(bounds=(500.0, 3e4), unit="kg/m^3", check="positive", doc="rho in eq. 20")
     slip_boundary: str = field("memo", choices=("memo", "carter", "foundation"))
     transient_slip: str = field("memo", choices=("memo", "kinematic"))
     on_edge_regime: str = field("count", choices=("count", "fail"))
@@ -138,21 +145,21 @@ class Contact:
 class Operation:
     """Running conditions. The file gives ``speed_kmh``; :attr:`speed` is m/s."""
 
-    speed: float = field(unit="m/s", check="positive", toml="speed_kmh", scale=KMH)
+    speed: float = field(bounds=(0.1, 1000.0), unit="m/s", check="positive", toml="speed_kmh", scale=KMH)
 
 
 @dataclass(frozen=True)
 class Analysis:
     """Frequency-domain analysis settings (receptances, forces, linear growth)."""
 
-    frequency_min: float = field(100.0, unit="Hz", check="positive")
-    frequency_max: float = field(2000.0, unit="Hz", check="positive")
-    frequency_step: float = field(1.0, unit="Hz", check="positive")
-    roughness_amplitude: float = field(10e-6, unit="m", check="positive",
+    frequency_min: float = field(100.0, bounds=(0.1, 1e5), unit="Hz", check="positive")
+    frequency_max: float = field(2000.0, bounds=(1.0, 1e5), unit="Hz", check="positive")
+    frequency_step: float = field(1.0, bounds=(1e-3, 1e4), unit="Hz", check="positive")
+    roughness_amplitude: float = field(10e-6, bounds=(1e-6, 1e4), unit="m", check="positive",
                                        toml="roughness_amplitude_um", scale=MICRO,
                                        doc="Delta of the linear growth model")
     wheel1_positions: tuple[float, ...] | None = field(
-        None, unit="m",
+        None, bounds=(-100.0, 100.0), max_items=MAX_LIST, unit="m",
         doc="wheel-1 positions measured from a sleeper; default: sleeper, 1/4 span left, "
             "mid-span, 1/4 span right")
 
@@ -161,20 +168,20 @@ class Analysis:
 class TimeDomain:
     """Time-domain track model settings (see :mod:`evolve.timedomain`)."""
 
-    model_length: float = field(66.0, unit="m", check="positive")
-    cutoff_frequency: float = field(7500.0, unit="Hz", check="positive",
+    model_length: float = field(66.0, bounds=(1.0, 1000.0), unit="m", check="positive")
+    cutoff_frequency: float = field(7500.0, bounds=(10.0, 1e5), unit="Hz", check="positive",
                                     doc="highest rail mode kept")
-    time_step: float = field(2.0e-5, unit="s", check="positive")
+    time_step: float = field(2.0e-5, bounds=(1e-8, 1e-2), unit="s", check="positive")
     end_treatment: str = field("damped", choices=("damped", "none"))
     contact_filter: str = field("patch", choices=("patch", "none"))
-    end_zone_length: float = field(10.0, unit="m", check="nonnegative",
+    end_zone_length: float = field(10.0, bounds=(0.0, 500.0), unit="m", check="nonnegative",
                                    doc="damped end zones: length at each model end")
-    end_zone_damping: float = field(5.0e4, unit="N s/m", check="nonnegative",
+    end_zone_damping: float = field(5.0e4, bounds=(0.0, 1e10), unit="N s/m", check="nonnegative",
                                     doc="damped end zones: rail-to-ground dashpot at the end "
                                         "support, ramped quadratically to 0 over the zone")
-    end_clearance: float = field(15.0, unit="m", check="positive",
+    end_clearance: float = field(15.0, bounds=(0.01, 500.0), unit="m", check="positive",
                                  doc="smallest allowed distance of a wheel from a model end")
-    settle_length: float = field(1.0, unit="m", check="nonnegative",
+    settle_length: float = field(1.0, bounds=(0.0, 1000.0), unit="m", check="nonnegative",
                                  doc="run-in distance before x_start (from static equilibrium)")
 
 
@@ -182,14 +189,14 @@ class TimeDomain:
 class Evolution:
     """Multi-pass evolution settings (see :mod:`evolve.evolution`)."""
 
-    section_length: float = field(3.0, unit="m", check="positive")
-    cell_size: float = field(0.25e-3, unit="m", check="positive")
-    passes: int = field(100, check="positive")
-    snapshot_interval: int = field(10, check="positive")
-    checkpoint_interval: int = field(10, check="positive")
-    wear_scale: float = field(1.0, unit="1", check="positive",
+    section_length: float = field(3.0, bounds=(1e-3, 1000.0), unit="m", check="positive")
+    cell_size: float = field(0.25e-3, bounds=(1e-7, 1.0), unit="m", check="positive")
+    passes: int = field(100, bounds=(1, MAX_PASSES), check="positive")
+    snapshot_interval: int = field(10, bounds=(1, 10 ** 9), check="positive")
+    checkpoint_interval: int = field(10, bounds=(1, 10 ** 9), check="positive")
+    wear_scale: float = field(1.0, bounds=(1e-9, 1e9), unit="1", check="positive",
                               doc="real wheel passages per simulated passage")
-    seed: int = field(0, check="nonnegative",
+    seed: int = field(0, bounds=(0, INT64_MAX), check="nonnegative",
                       doc="seeds the traffic order and the initial random profile")
     dynamics: str = field("quasistatic", choices=("quasistatic", "timedomain"),
                           doc="passage engine: constant static load per wheel (geometry-only "
@@ -197,21 +204,23 @@ class Evolution:
     initial: str = field("flat", choices=("flat", "spectrum", "sines", "csv"),
                          doc="initial rail profile")
     initial_band_wavelengths: tuple[float, ...] | None = field(
-        None, unit="m", check="positive",
+        None, bounds=(1e-6, 100.0), max_items=MAX_LIST, unit="m", check="positive",
         doc="initial = spectrum: wavelengths of the given band levels")
     initial_band_levels_db: tuple[float, ...] | None = field(
-        None, unit="dB re 1 um",
+        None, bounds=(-300.0, 60.0), max_items=MAX_LIST, unit="dB re 1 um",
         doc="initial = spectrum: 1/3-octave levels, interpolated in log wavelength")
     initial_sine_wavelengths: tuple[float, ...] | None = field(
-        None, unit="m", check="positive", doc="initial = sines")
+        None, bounds=(1e-6, 100.0), max_items=MAX_LIST, unit="m", check="positive",
+        doc="initial = sines")
     initial_sine_amplitudes: tuple[float, ...] | None = field(
-        None, unit="m", check="nonnegative", toml="initial_sine_amplitudes_um", scale=MICRO,
+        None, bounds=(0.0, 1000.0), max_items=MAX_LIST, unit="m", check="nonnegative",
+        toml="initial_sine_amplitudes_um", scale=MICRO,
         doc="initial = sines")
     initial_sine_phases: tuple[float, ...] | None = field(
-        None, unit="rad", doc="initial = sines: phase of each sine (default 0)")
+        None, bounds=(-1e3, 1e3), max_items=MAX_LIST, unit="rad", doc="initial = sines: phase of each sine (default 0)")
     initial_csv: str = field("", doc="initial = csv: file (position m, height m), relative "
                                      "to the case file")
-    path_step: float | None = field(None, unit="m", check="positive",
+    path_step: float | None = field(None, bounds=(1e-7, 1.0), unit="m", check="positive",
                                     doc="quasistatic wheel path step (default: cell_size)")
     curvature_filter: str = field(
         "patch2", choices=("patch2", "patch", "none"),
@@ -223,9 +232,9 @@ class Evolution:
 class TrafficEntry:
     """One entry of the traffic mix (``[[traffic]]``)."""
 
-    share: float = field(1.0, unit="1", check="positive")
-    speed: float | None = field(None, unit="m/s", check="positive", toml="speed_kmh", scale=KMH)
-    traction: float | None = field(None, unit="N", check="nonnegative")
+    share: float = field(1.0, bounds=(1e-9, 1e9), unit="1", check="positive")
+    speed: float | None = field(None, bounds=(0.1, 1000.0), unit="m/s", check="positive", toml="speed_kmh", scale=KMH)
+    traction: float | None = field(None, bounds=(0.0, 1e7), unit="N", check="nonnegative")
 
 
 SECTIONS: dict[str, type] = {
@@ -322,9 +331,10 @@ def case_from_text(text: str, *, source: str = "<string>",
     extra = sorted(set(head) - {"name", "description"})
     if extra:
         raise InputError(f"{where}: case.{extra[0]}: unknown key (known: description, name)")
-    name = head.get("name", Path(source).stem if source else "case")
+    name = head.get("name", file_stem(Path(source).stem) if source else "case")
     if not isinstance(name, str) or not name:
         raise InputError(f"{where}: case.name: expected a non-empty string")
+    check_name(name, f"{where}: case.name")
     description = head.get("description", "")
     sections = {}
     for key, cls in SECTIONS.items():
@@ -334,6 +344,8 @@ def case_from_text(text: str, *, source: str = "<string>",
     traffic_raw = data.get("traffic", [])
     if not isinstance(traffic_raw, list):
         raise InputError(f"{where}: traffic: expected an array of tables ([[traffic]])")
+    if len(traffic_raw) > MAX_TRAFFIC:
+        raise InputError(f"{where}: traffic: at most {MAX_TRAFFIC} entries (got {len(traffic_raw)})")
     traffic = tuple(load_section(TrafficEntry, t, where, name=f"traffic[{i}]")
                     for i, t in enumerate(traffic_raw))
     sections["vehicle"] = _broadcast_vehicle(sections["vehicle"], where)
@@ -341,6 +353,27 @@ def case_from_text(text: str, *, source: str = "<string>",
                 source=source, source_text=text, overrides=tuple(overrides), **sections)
     _check_consistency(case, where)
     return case
+
+
+_NAME_OK = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-+")
+
+
+def check_name(name: str, where: str) -> None:
+    """A case name becomes part of file names (plots, sweep points): letters, digits and
+    ``. _ - +`` only, not starting with a dot, at most :data:`MAX_NAME` characters."""
+    bad = sorted(set(name) - _NAME_OK)
+    if bad or name.startswith(".") or len(name) > MAX_NAME:
+        why = (f"character {bad[0]!r} not allowed" if bad else
+               "must not start with '.'" if name.startswith(".") else
+               f"longer than {MAX_NAME} characters")
+        raise InputError(f"{where}: {why} (the name becomes part of file names; use "
+                         "letters, digits and . _ - +)")
+
+
+def file_stem(name: str) -> str:
+    """*name* made safe as a file name component (any other character becomes ``_``)."""
+    out = "".join(c if c in _NAME_OK else "_" for c in name)[:MAX_NAME].lstrip(".")
+    return out or "case"
 
 
 def load_case(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Case:

@@ -7,7 +7,13 @@ A section dataclass declares its keys as fields; each field's ``metadata`` may h
 ``choices``   the allowed strings,
 ``toml``      the key in the file when it differs from the field name (edge units),
 ``scale``     factor from the file's unit to SI (e.g. 1/3.6 for km/h -> m/s),
-``length``    the required length of a tuple field.
+``length``    the required length of a tuple field,
+``bounds``    ``(lo, hi)``: the physically meaningful range, inclusive, in the file's unit
+              (before ``scale``); every numeric key has one, so that extreme but finite
+              values are refused here, naming the key, instead of overflowing later,
+``max_items`` the largest number of values of a tuple field.
+
+Integers must fit a signed 64-bit integer (HDF5 attributes, numpy seeds).
 
 Every error raised here is an :class:`~evolve.errors.InputError` whose message names the
 file, the dotted key and the reason, e.g.
@@ -25,14 +31,18 @@ from typing import Any
 from .errors import InputError
 
 _MISSING = dataclasses.MISSING
+INT64_MIN, INT64_MAX = -(2 ** 63), 2 ** 63 - 1
 
 
 def field(default: Any = _MISSING, *, unit: str = "", check: str | None = None,
           choices: tuple[str, ...] | None = None, toml: str | None = None,
-          scale: float | None = None, length: int | None = None, doc: str = ""):
+          scale: float | None = None, length: int | None = None,
+          bounds: tuple[float, float] | None = None, max_items: int | None = None,
+          doc: str = ""):
     """A dataclass field with schema metadata (see module docstring)."""
     md = {"unit": unit, "check": check, "choices": choices, "toml": toml,
-          "scale": scale, "length": length, "doc": doc}
+          "scale": scale, "length": length, "bounds": bounds, "max_items": max_items,
+          "doc": doc}
     if isinstance(default, (list, tuple)):
         return dataclasses.field(default=tuple(default), metadata=md)
     return dataclasses.field(default=default, metadata=md)
@@ -58,6 +68,8 @@ def _convert_scalar(value, tp, where: str):
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise InputError(f"{where}: expected an integer, got {value!r}")
+        if not INT64_MIN <= value <= INT64_MAX:
+            raise InputError(f"{where}: must fit a 64-bit integer (got {value})")
         return int(value)
     if tp is bool:
         if not isinstance(value, bool):
@@ -89,6 +101,17 @@ def _check(value, f: dataclasses.Field, where: str) -> None:
             raise InputError(f"{where}: must be in (0, 1] (got {v})")
 
 
+def _check_bounds(values, f: dataclasses.Field, where: str) -> None:
+    bounds = f.metadata.get("bounds")
+    if bounds is None:
+        return
+    lo, hi = bounds
+    unit = f" {f.metadata['unit']}" if f.metadata.get("unit") and not f.metadata.get("scale") else ""
+    for v in values:
+        if isinstance(v, (int, float)) and not isinstance(v, bool) and not lo <= v <= hi:
+            raise InputError(f"{where}: must be in [{lo:g}, {hi:g}]{unit} (got {v:g})")
+
+
 def convert(value, tp, f: dataclasses.Field, where: str):
     """Convert a TOML value to the field type *tp* and check it."""
     origin = typing.get_origin(tp)
@@ -109,13 +132,19 @@ def convert(value, tp, f: dataclasses.Field, where: str):
             raise InputError(f"{where}: expected {n} values, got {len(out)}")
         if not out:
             raise InputError(f"{where}: must not be empty")
+        most = f.metadata.get("max_items")
+        if most is not None and len(out) > most:
+            raise InputError(f"{where}: at most {most} values (got {len(out)})")
+        _check(out, f, where)
+        _check_bounds(out, f, where)
         if scale is not None:
             out = tuple(v * scale for v in out)
     else:
         out = _convert_scalar(value, tp, where)
+        _check(out, f, where)
+        _check_bounds((out,), f, where)
         if scale is not None:
             out = out * scale
-    _check(out, f, where)
     return out
 
 

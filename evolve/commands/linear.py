@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..case import file_stem
 from ..errors import InputError
 from .common import add_case_arguments, case_from_args, check_output_path
 
@@ -81,7 +82,7 @@ def plot_linear(result, folder: Path, wheels=None) -> list[Path]:
         _wavelength_axis(axes[0], result.speed)
         fig.suptitle(f"{case.name}, {kmh:g} km/h, wheel {w + 1}, variant {case.contact.variant}",
                      fontsize=10)
-        path = folder / f"{case.name}-{kmh:g}kmh-wheel{w + 1}.png"
+        path = folder / f"{file_stem(case.name)}-{kmh:g}kmh-wheel{w + 1}.png"
         save(fig, path)
         paths.append(path)
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -99,7 +100,7 @@ def plot_linear(result, folder: Path, wheels=None) -> list[Path]:
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.legend(fontsize=8)
     ax.set_title(f"{case.name}, {kmh:g} km/h: growth per locomotive passage", fontsize=10)
-    path = folder / f"{case.name}-{kmh:g}kmh-locomotive.png"
+    path = folder / f"{file_stem(case.name)}-{kmh:g}kmh-locomotive.png"
     save(fig, path)
     paths.append(path)
     return paths

@@ -24,9 +24,16 @@ def add_run_options(parser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress output")
 
 
-def check_passes(n) -> int | None:
+def check_passes(n, done: int = 0) -> int | None:
+    """*n* passages (``--passes``) checked against the range of ``evolution.passes``, with
+    *done* passages already in the run file."""
+    from ..case import MAX_PASSES
+
     if n is not None and n < 1:
         raise InputError(f"--passes: must be >= 1 (got {n})")
+    if n is not None and n + done > MAX_PASSES:
+        raise InputError(f"--passes: at most {MAX_PASSES - done} more passages (got {n}; "
+                         f"a run holds at most {MAX_PASSES})")
     return n
 
 

@@ -134,6 +134,9 @@ class PassageEngine(abc.ABC):
         return {"name": self.name}
 
 
+PATH_BYTES_PER_STEP = 200  #: bytes per wheel path step of a quasi-static passage (arrays of the kernel)
+
+
 class QuasiStaticEngine(PassageEngine):
     """Constant static load per wheel, wear from the micro-slip kernel (module docstring).
 
@@ -148,6 +151,10 @@ class QuasiStaticEngine(PassageEngine):
         super().__init__(case, grid)
         step = case.evolution.path_step or self.grid.cell_size
         m = max(1, int(round(self.grid.length / step)))
+        from ..resources import check_memory
+
+        check_memory(PATH_BYTES_PER_STEP * m * self.n_wheels, "evolution.path_step",
+                     f"a quasi-static passage of {m:.3g} path steps x {self.n_wheels} wheels")
         self.path_step = self.grid.length / m
         self.contact_points = (np.arange(m) + 0.5) * self.path_step
         self.loads = [np.full(m, load) for load in case.vehicle.static_load]
@@ -197,6 +204,9 @@ def build_engine(case: Case, grid: Grid | None = None) -> PassageEngine:
     name = case.evolution.dynamics
     cls = ENGINES.get(name)
     if cls is None and name == "timedomain":
+        from ..timedomain.budget import check_case
+
+        check_case(case)  # memory estimates before the track model is built
         cls = _timedomain_engine()
     if cls is None:
         raise InputError(f"evolution.dynamics: unknown engine {name!r} "

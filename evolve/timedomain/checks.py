@@ -55,6 +55,11 @@ def check_step(case, speed: float, dt: float, roughness, half_lengths) -> None:
         raise NumericsError(f"timedomain.time_step: {dt:g} s too large (max {dt_max:.3g} s "
                             f"for a {fb:.0f} Hz band, {STEPS_PER_PERIOD} steps per period)")
     dl = speed * dt
+    from .budget import check_passage
+
+    pos = case.vehicle.wheel_positions
+    travel = case.evolution.section_length + td.settle_length + (pos[-1] - pos[0])
+    check_passage(travel / dl, len(pos), what="a passage over the evolution section")
     if td.contact_filter == "patch" and a_min > 0:
         if dl > 0.5 * a_min * (1 + 1e-9):
             raise NumericsError(f"timedomain.time_step: {dt:g} s too large (max "

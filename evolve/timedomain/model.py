@@ -126,9 +126,13 @@ class TrackModel:
     @classmethod
     def from_case(cls, case: Case) -> "TrackModel":
         """Assemble and diagonalise the track of *case* (``timedomain`` settings)."""
+        from .budget import check_model
+
         td, sup, rail = case.timedomain, case.supports, case.rail
         s = sup.spacing
         n_sup = int(round(td.model_length / s))
+        if n_sup >= 4:
+            check_model(case)  # before any allocation
         if n_sup < 4:
             raise InputError(f"timedomain.model_length: {td.model_length} m holds fewer than "
                              f"4 sleeper spans of {s} m")

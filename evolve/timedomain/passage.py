@@ -28,7 +28,7 @@ import numpy as np
 from ..case import Case
 from ..contact2d import static_half_lengths
 from ..errors import InputError
-from . import checks
+from . import budget, checks
 from .integrate import MAX_CONTACT_SWEEPS, run
 from .model import TrackModel
 
@@ -250,6 +250,7 @@ def simulate_passage(case: Case, roughness: Roughness = None, *, x_start: float,
     x1_0 = x_start - td.settle_length               # wheel 1 at the start
     travel = (x_end - x_start) + td.settle_length + offsets[-1]
     n_steps = int(np.ceil(travel / dl - 1e-9))
+    budget.check_passage(n_steps, nw, model.n_modes)
     x_lo = x1_0 - offsets[-1]
     x_hi = x1_0 + n_steps * dl
     origin = model_origin(model, x_lo, x_hi)
