@@ -155,11 +155,18 @@ def point_is_done(path: Path, fingerprint: str) -> bool:
             a = f.attrs
             if a.get("case_fingerprint") != fingerprint:
                 return False
-            if a.get("kind") == "evolution":
-                return int(a.get("passages_done", 0)) >= int(a.get("target_passes", 1))
-            return True
+            kind = a.get("kind")
     except OSError:
         return False
+    if kind != "evolution":
+        return True
+    from .evolution.runreader import read_run
+
+    try:   # structure, checksums and the recorded case verified once
+        r = read_run(path, verify=True, load_case=False)
+    except InputError:
+        return False
+    return r.passages_done >= r.target_passes
 
 
 def run_point(kind: str, base: str, overrides: tuple[str, ...], out: str,

@@ -73,3 +73,127 @@ def test_passes_beyond_the_range_are_refused(tmp_path, capsys):
     refused(capsys, ["run", QUICK, "-o", str(tmp_path / "x.h5"), "--quiet",
                      "--passes", "99999999999999999999"], "--passes")
     assert list(tmp_path.iterdir()) == []
+
+
+# -- run files: one reader validates structure, attributes and checksums --------------------
+QS = ['evolution.dynamics="quasistatic"', "evolution.section_length=0.05",
+      "evolution.snapshot_interval=2", "evolution.checkpoint_interval=2"]
+
+
+def sets(overrides):
+    return [a for ov in overrides for a in ("--set", ov)]
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run") / "ok.h5"
+    assert main(["run", QUICK, "-o", str(out), "--passes", "4", "--quiet", *sets(QS)]) == 0
+    return out
+
+
+def _delete(name):
+    def damage(f):
+        del f[name]
+    return damage
+
+
+def _attr(name, value=None):
+    def damage(f):
+        if value is None:
+            del f.attrs[name]
+        else:
+            f.attrs[name] = value
+    return damage
+
+
+def _profile_bit(f):
+    ds = f["state/profile"]
+    v = ds[...]
+    v[3] += 1e-9
+    ds[...] = v
+
+
+DAMAGE = {
+    "summary/speed deleted": (_delete("summary/speed"), "summary/speed"),
+    "snapshots/psd deleted": (_delete("snapshots/psd"), "snapshots/psd"),
+    "growth/rate deleted": (_delete("growth/rate"), "growth/rate"),
+    "summary deleted": (_delete("summary"), "summary"),
+    "case_toml deleted": (_attr("case_toml"), "case_toml"),
+    "passages_done deleted": (_attr("passages_done"), "passages_done"),
+    "passages_done text": (_attr("passages_done", "eight"), "passages_done"),
+    "passages_done -5": (_attr("passages_done", -5), "passages_done"),
+    "passages_done beyond target": (_attr("passages_done", 10 ** 6), "passages_done"),
+    "passages_done vs rows": (_attr("passages_done", 2), "summary rows"),
+    "target_passes 0": (_attr("target_passes", 0), "target_passes"),
+    "run_time nan": (_attr("run_time", float("nan")), "run_time"),
+    "profile changed": (_profile_bit, "sha256"),
+}
+
+
+def damaged_copy(src, dst, damage):
+    import shutil
+
+    import h5py
+
+    shutil.copy(src, dst)
+    with h5py.File(dst, "r+") as f:
+        damage(f)
+    return dst
+
+
+@pytest.mark.parametrize("kind", list(DAMAGE))
+def test_damaged_run_files_are_refused_by_every_reader(small_run, tmp_path, capsys, kind):
+    damage, needle = DAMAGE[kind]
+    bad = damaged_copy(small_run, tmp_path / "bad.h5", damage)
+    before = bad.read_bytes()
+    for argv in (["info", str(bad)], ["resume", str(bad), "--quiet"],
+                 ["plot", str(bad), "-o", str(tmp_path / "plots")]):
+        refused(capsys, argv, str(bad), needle)
+    assert bad.read_bytes() == before
+    assert not (tmp_path / "plots").exists()
+
+
+def test_truncated_run_file_is_refused(small_run, tmp_path, capsys):
+    bad = tmp_path / "cut.h5"
+    bad.write_bytes(small_run.read_bytes()[:5000])
+    for argv in (["info", str(bad)], ["resume", str(bad), "--quiet"], ["plot", str(bad)]):
+        refused(capsys, argv, str(bad))
+
+
+def test_sweep_point_with_a_damaged_run_file_is_not_done(small_run, tmp_path):
+    from evolve.case import load_case
+    from evolve.sweep import point_is_done
+
+    fp = load_case(QUICK, QS).fingerprint()
+    assert point_is_done(small_run, fp)
+    assert not point_is_done(damaged_copy(small_run, tmp_path / "b.h5", _delete("growth/rate")), fp)
+
+
+def test_extra_datasets_and_attributes_are_accepted(small_run, tmp_path, capsys):
+    import h5py
+
+    extra = damaged_copy(small_run, tmp_path / "extra.h5", _attr("Conventions", "CF-1.10"))
+    with h5py.File(extra, "r+") as f:
+        f.create_dataset("grid/x_bnds", data=[[0.0, 1.0]])
+        f["snapshots/passage"].attrs["axis"] = "T"
+    assert main(["info", str(extra)]) == 0
+    capsys.readouterr()
+
+
+def test_resume_refuses_passes_beyond_the_range(small_run, tmp_path, capsys):
+    import shutil
+
+    run = tmp_path / "r.h5"
+    shutil.copy(small_run, run)
+    before = run.read_bytes()
+    refused(capsys, ["resume", str(run), "--quiet", "--passes", "99999999999999999999"],
+            "--passes")
+    assert run.read_bytes() == before
+
+
+def test_run_file_records_numba_version(small_run):
+    import h5py
+    from importlib.metadata import version
+
+    with h5py.File(small_run, "r") as f:
+        assert f.attrs["numba_version"] == version("numba")

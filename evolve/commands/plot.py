@@ -23,26 +23,20 @@ def add_arguments(parser) -> None:
 def _read(path: Path) -> dict:
     import h5py
 
-    from ..evolution.runfile import KIND
+    from ..evolution.runreader import read_run
 
-    if not path.exists():
-        raise InputError(f"{path}: file not found")
-    try:
-        with h5py.File(path, "r") as f:
-            if f.attrs.get("kind") != KIND:
-                raise InputError(f"{path}: not an evolve evolution run file")
-            sn = f["snapshots"]
-            return {
-                "case": str(f.attrs.get("case_name")), "variant": str(f.attrs.get("variant")),
-                "dynamics": str(f.attrs.get("dynamics")),
-                "done": int(f.attrs.get("passages_done")),
-                "x": f["grid/x"][...], "current": f["state/profile"][...],
-                "initial": sn["profile"][0], "passage": sn["passage"][...],
-                "centre": sn["band_centre"][...], "level": sn["band_level"][...],
-                "growth": f["growth/rate"][...],
-            }
-    except (OSError, KeyError) as exc:
-        raise InputError(f"{path}: not a readable run file ({str(exc).splitlines()[0]})") from None
+    r = read_run(path, verify=True, load_case=False)   # structure and checksums
+    a = r.attrs
+    with h5py.File(path, "r") as f:
+        sn = f["snapshots"]
+        return {
+            "case": str(a.get("case_name")), "variant": str(a.get("variant")),
+            "dynamics": a["dynamics"], "done": r.passages_done,
+            "x": f["grid/x"][...], "current": r.profile,
+            "initial": sn["profile"][0], "passage": sn["passage"][...],
+            "centre": sn["band_centre"][...], "level": sn["band_level"][...],
+            "growth": f["growth/rate"][...],
+        }
 
 
 def run(args) -> int:

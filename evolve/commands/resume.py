@@ -43,6 +43,7 @@ def _resume(args, n) -> int:
             raise InputError(f"{state.path}: the run is of case {state.case.name!r} "
                              f"(fingerprint {state.case.fingerprint()[:12]}...), not of "
                              f"{args.case} ({other.fingerprint()[:12]}...)")
+    check_passes(n, state.passages_done)
     target = state.passages_done + n if n else state.target_passes
     if target <= state.passages_done:
         if not args.quiet:

@@ -4,7 +4,7 @@ Layout (``kind = "evolution"``; every dataset has ``units`` and ``description``)
 
     /                 case attributes (evolve.io.h5.write_case_attrs), runfile_format,
                       dynamics, engine, wear_scale, seed, passages_done, target_passes,
-                      run_time (s), profile_sha256, created, numpy/h5py/python versions
+                      run_time (s), profile_sha256, created, numpy/h5py/python/numba versions
     /grid/x           cell centres (m)
     /traffic/...      resolved traffic entries: share, speed (m/s), traction (N)
     /state/profile    current profile r (m, positive downwards) after passages_done
@@ -44,7 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__, roughness
-from ..case import Case, case_from_text
+from ..case import Case
 from ..errors import InputError
 from ..io.h5 import write_case_attrs
 from .engine import PassageSummary
@@ -287,6 +287,7 @@ def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
                 "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
                 "numpy_version": np.__version__, "h5py_version": h5py.__version__,
                 "python_version": platform.python_version(),
+                "numba_version": _numba_version(),
             })
             g = f.create_group("grid")
             x = _ds(g, "x", grid.x, units="m", description="cell centres along the rail")
@@ -339,6 +340,16 @@ def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
     finally:
         if tmp.exists():
             tmp.unlink()
+
+
+def _numba_version() -> str:
+    """numba's version (the time loop's compiler), without importing it."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("numba")
+    except PackageNotFoundError:  # pragma: no cover
+        return "none"
 
 
 def _append(ds, rows: np.ndarray) -> None:
@@ -404,135 +415,57 @@ def write_checkpoint(path: str | os.PathLike, *, passages_done: int, profile: np
             tmp.unlink()
 
 
-def _verify_datasets(f, where: Path) -> None:
-    """Read every dataset (row blocks) so HDF5 checks the Fletcher-32 checksums."""
-    import h5py
-
-    bad = []
-
-    def visit(name, obj):
-        if isinstance(obj, h5py.Dataset) and not bad:
-            try:
-                if obj.ndim == 0 or obj.shape[0] == 0:
-                    obj[()]
-                else:
-                    step = max(1, (1 << 22) // max(1, obj.dtype.itemsize * int(np.prod(obj.shape[1:]))))
-                    for i in range(0, obj.shape[0], step):
-                        obj[i:i + step]
-            except (OSError, RuntimeError, ValueError) as exc:
-                bad.append(f"{name} ({str(exc).splitlines()[0]})")
-
-    try:
-        f.visititems(visit)
-    except (OSError, RuntimeError, ValueError, KeyError) as exc:
-        raise InputError(f"{where}: corrupt run file ({str(exc).splitlines()[0]})") from None
-    if bad:
-        raise InputError(f"{where}: corrupt run file: dataset {bad[0]}")
-
-
 def open_run(path: str | os.PathLike, *, verify: bool = True,
              check_version: bool = True) -> RunState:
-    """Read and check a run file.
+    """Read and check a run file through :func:`.runreader.read_run`.
 
-    InputError (one line) when the file is missing, truncated or corrupt (checksums,
-    profile sha256), not an evolution run file, of another run-file format or evolve version
-    (*check_version*), or when its case no longer gives the recorded fingerprint.
+    InputError (one line) when the file is missing, truncated or corrupt (structure,
+    attributes, checksums, profile sha256), not an evolution run file, of another run-file
+    format or evolve version (*check_version*), or when its case no longer gives the
+    recorded fingerprint.
     """
-    import h5py
+    from .runreader import read_run
 
-    p = Path(path)
-    if not p.exists():
-        raise InputError(f"{p}: file not found")
-    try:
-        f = h5py.File(p, "r")
-    except OSError as exc:
-        raise InputError(f"{p}: not a readable HDF5 file, truncated or corrupt "
-                         f"({str(exc).splitlines()[0]})") from None
-    with f:
-        try:
-            attrs = {k: (v.item() if isinstance(v, np.generic) else v) for k, v in f.attrs.items()}
-        except (OSError, RuntimeError) as exc:
-            raise InputError(f"{p}: corrupt run file attributes ({str(exc).splitlines()[0]})") from None
-        if attrs.get("kind") != KIND:
-            raise InputError(f"{p}: not an evolve evolution run file (kind: {attrs.get('kind', 'none')})")
-        fmt = attrs.get("runfile_format")
-        if fmt != FORMAT_VERSION:
-            raise InputError(f"{p}: run-file format {fmt}, this evolve reads format {FORMAT_VERSION}")
-        version = attrs.get("evolve_version")
-        if check_version and version != __version__:
-            raise InputError(f"{p}: written by evolve {version}, this is evolve {__version__} "
-                             "(resume needs the same version to continue bit-identically)")
-        if verify:
-            _verify_datasets(f, p)
-        try:
-            profile = f["state/profile"][...]
-            n_cells = f["grid/x"].shape[0]
-        except (KeyError, OSError, RuntimeError) as exc:
-            raise InputError(f"{p}: corrupt run file ({str(exc).splitlines()[0]})") from None
-    sha = profile_sha256(profile)
-    if sha != attrs.get("profile_sha256"):
-        raise InputError(f"{p}: corrupt run file: profile sha256 {sha[:12]}... differs from "
-                         f"the recorded {str(attrs.get('profile_sha256'))[:12]}...")
-    try:
-        case = case_from_text(attrs["case_toml"], source=attrs.get("case_source", ""),
-                              overrides=json.loads(attrs.get("case_overrides", "[]")))
-    except InputError as exc:
-        raise InputError(f"{p}: the recorded case no longer loads ({exc})") from None
-    if case.fingerprint() != attrs.get("case_fingerprint"):
-        raise InputError(f"{p}: the recorded case gives fingerprint {case.fingerprint()[:12]}... "
-                         f"with this evolve, the file records {str(attrs.get('case_fingerprint'))[:12]}... "
-                         "(case definition changed)")
-    grid = evolution_grid(case)
-    if grid.n_cells != n_cells or profile.shape != (n_cells,):
-        raise InputError(f"{p}: grid of {n_cells} cells does not match the case ({grid.n_cells})")
-    return RunState(path=p, case=case, grid=grid, profile=profile,
-                    passages_done=int(attrs["passages_done"]),
-                    target_passes=int(attrs["target_passes"]),
-                    run_time=float(attrs["run_time"]), profile_sha256=sha, attrs=attrs)
+    r = read_run(path, verify=verify, load_case=True, check_version=check_version)
+    return RunState(path=r.path, case=r.case, grid=evolution_grid(r.case), profile=r.profile,
+                    passages_done=r.passages_done, target_passes=r.target_passes,
+                    run_time=float(r.attrs["run_time"]), profile_sha256=r.profile_sha256,
+                    attrs=r.attrs)
 
 
 def read_info(path: str | os.PathLike) -> dict:
-    """Summary of a run file (no case re-parsing, no version check), JSON-serialisable.
-
-    ``profile_sha256`` is computed from the stored profile's bytes; ``profile_sha256_ok``
-    tells whether it equals the recorded value. InputError for an unreadable file.
+    """Summary of a run file, JSON-serialisable, after :func:`.runreader.read_run` (structure,
+    checksums and the profile sha256 verified: a corrupt file is an InputError; no case
+    re-parsing, no version check).
     """
-    import h5py
+    from .runreader import read_run
 
-    p = Path(path)
-    if not p.exists():
-        raise InputError(f"{p}: file not found")
-    try:
-        with h5py.File(p, "r") as f:
-            a = {k: (v.item() if isinstance(v, np.generic) else v) for k, v in f.attrs.items()}
-            if a.get("kind") != KIND:
-                raise InputError(f"{p}: not an evolve evolution run file (kind: {a.get('kind', 'none')})")
-            profile = f["state/profile"][...]
-            n_snap = int(f["snapshots/passage"].shape[0])
-            n_rows = int(f["summary/passage"].shape[0])
-    except OSError as exc:
-        raise InputError(f"{p}: not a readable HDF5 file, truncated or corrupt "
-                         f"({str(exc).splitlines()[0]})") from None
-    except KeyError as exc:
-        raise InputError(f"{p}: corrupt run file (missing {exc})") from None
-    sha = profile_sha256(profile)
-    done = int(a.get("passages_done", 0))
+    r = read_run(path, verify=True, load_case=False)
+    a = r.attrs
+    done = r.passages_done
+    profile = r.profile
     detrended = profile - profile.mean()
     return {
-        "file": str(p), "case": a.get("case_name"), "case_source": a.get("case_source"),
-        "case_overrides": json.loads(a.get("case_overrides", "[]")),
-        "case_fingerprint": a.get("case_fingerprint"), "variant": a.get("variant"),
-        "dynamics": a.get("dynamics"), "engine": json.loads(a.get("engine", "{}")),
-        "evolve_version": a.get("evolve_version"), "runfile_format": a.get("runfile_format"),
-        "passages_done": done, "target_passes": int(a.get("target_passes", 0)),
-        "wear_scale": float(a.get("wear_scale", 1.0)),
-        "real_passages": done * float(a.get("wear_scale", 1.0)),
-        "run_time_s": float(a.get("run_time", 0.0)),
-        "section_length_m": float(a.get("section_length", 0.0)),
-        "cell_size_m": float(a.get("cell_size", 0.0)), "n_cells": int(profile.size),
-        "n_snapshots": n_snap, "summary_rows": n_rows,
+        "file": str(r.path), "case": a.get("case_name"), "case_source": a.get("case_source"),
+        "case_overrides": json.loads(a["case_overrides"]),
+        "case_fingerprint": a["case_fingerprint"], "variant": a.get("variant"),
+        "dynamics": a["dynamics"], "engine": _json_dict(a.get("engine", "{}")),
+        "evolve_version": a["evolve_version"], "runfile_format": a["runfile_format"],
+        "passages_done": done, "target_passes": r.target_passes,
+        "wear_scale": a["wear_scale"], "real_passages": done * a["wear_scale"],
+        "run_time_s": a["run_time"], "section_length_m": a["section_length"],
+        "cell_size_m": a["cell_size"], "n_cells": r.n_cells,
+        "n_snapshots": r.n_snapshots, "summary_rows": r.summary_rows,
         "profile_rms_m": float(np.sqrt(np.mean(detrended ** 2))),
         "profile_mean_m": float(profile.mean()),
-        "profile_sha256": sha, "profile_sha256_ok": sha == a.get("profile_sha256"),
-        "created": a.get("created"),
+        "profile_sha256": r.profile_sha256, "profile_sha256_ok": r.profile_sha256_ok,
+        "created": a.get("created"), "numba_version": a.get("numba_version"),
     }
+
+
+def _json_dict(text) -> dict:
+    try:
+        out = json.loads(text)
+    except (TypeError, ValueError):
+        return {}
+    return out if isinstance(out, dict) else {}

@@ -1,0 +1,258 @@
+"""The one reader of evolution run files: structure, attributes and checksums checked once.
+
+:func:`read_run` opens a run file written by :mod:`.runfile` and checks, before anything
+else reads it:
+
+* the root attributes the engine relies on are present with the right type and range
+  (``kind``, ``runfile_format``, ``passages_done`` an integer in ``[0, target_passes]``,
+  ``target_passes``, ``run_time``, ``wear_scale``, ``cell_size``, ``case_toml``, ...);
+* every group and dataset of the layout is present with consistent shapes: ``n_cells``
+  from ``grid/x``, ``n_wheels`` per-wheel summary columns, one summary row per passage done
+  (``summary/passage`` = 1, 2, ..., ``passages_done``), snapshots from passage 0 increasing
+  and not beyond ``passages_done``, spectra and growth on the recorded bands;
+* (``verify``) every dataset's Fletcher-32 checksums, by reading it, and the profile's
+  sha256 against the recorded one;
+* (``load_case``) the recorded case still loads and gives the recorded fingerprint.
+
+Any failure is one :class:`~evolve.errors.InputError` naming the file and the item. Extra
+datasets and attributes (e.g. dimension scales or conventions added by other writers) are
+ignored. ``info``, ``resume``, ``plot``, ``compare`` and sweeps read through here.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+#: root attribute -> (python types, check); checks: "int>=0", "int>=1", "finite>=0",
+#: "finite>0", "str", "json-list"
+ROOT_ATTRS = {
+    "kind": "str", "runfile_format": "int>=1", "evolve_version": "str",
+    "case_toml": "str", "case_fingerprint": "str", "case_overrides": "json-list",
+    "dynamics": "str", "passages_done": "int>=0", "target_passes": "int>=1",
+    "run_time": "finite>=0", "wear_scale": "finite>0", "cell_size": "finite>0",
+    "section_length": "finite>0", "profile_sha256": "str", "seed": "int>=0",
+    "snapshot_interval": "int>=1", "checkpoint_interval": "int>=1",
+}
+
+
+@dataclass(frozen=True)
+class RunContents:
+    """A validated run file (see :func:`read_run`); arrays are the small ones only."""
+
+    path: Path
+    attrs: dict               #: root attributes as Python values
+    n_cells: int
+    n_wheels: int
+    n_snapshots: int
+    summary_rows: int
+    passages_done: int
+    target_passes: int
+    profile: np.ndarray       #: state/profile (m)
+    profile_sha256: str       #: computed from the stored profile
+    profile_sha256_ok: bool
+    case: object = None       #: the recorded Case (``load_case=True``)
+
+
+def _value(v):
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, bytes):
+        return v.decode("utf-8", "replace")
+    return v
+
+
+def _check_attr(p: Path, name: str, value, check: str):
+    bad = f"{p}: corrupt run file: attribute {name}"
+    if check == "str":
+        if not isinstance(value, str):
+            raise InputError(f"{bad}: expected a string, got {value!r:.40}")
+        return value
+    if check.startswith("int"):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+            raise InputError(f"{bad}: expected an integer, got {value!r:.40}")
+        value = int(value)
+        lo = int(check[-1])
+        if value < lo:
+            raise InputError(f"{bad}: must be >= {lo} (got {value})")
+        return value
+    if check.startswith("finite"):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+            raise InputError(f"{bad}: expected a number, got {value!r:.40}")
+        value = float(value)
+        if not math.isfinite(value) or (check == "finite>0" and not value > 0) or value < 0:
+            raise InputError(f"{bad}: out of range (got {value})")
+        return value
+    if check == "json-list":
+        try:
+            out = json.loads(value) if isinstance(value, str) else None
+        except ValueError:
+            out = None
+        if not isinstance(out, list) or not all(isinstance(x, str) for x in out):
+            raise InputError(f"{bad}: expected a JSON list of strings")
+        return value
+    raise AssertionError(check)  # pragma: no cover
+
+
+def _layout(n_w: int):
+    """dataset -> expected shape, with symbols c (cells), w (wheels), r (summary rows),
+    s (snapshots), k (wavenumbers), b (bands), t (traffic entries)."""
+    from .runfile import _PER_PASSAGE, _PER_WHEEL
+
+    out = {"grid/x": ("c",), "state/profile": ("c",), "traffic/share": ("t",),
+           "traffic/speed": ("t",), "traffic/traction": ("t",),
+           "snapshots/passage": ("s",), "snapshots/profile": ("s", "c"),
+           "snapshots/wavenumber": ("k",), "snapshots/psd": ("s", "k"),
+           "snapshots/band_centre": ("b",), "snapshots/band_level": ("s", "b"),
+           "growth/rate": ("b",), "growth/rate_per_real_passage": ("b",)}
+    out.update({f"summary/{n}": ("r",) for n in _PER_PASSAGE})
+    out.update({f"summary/{n}": ("r", "w") for n in _PER_WHEEL})
+    return out
+
+
+def _verify_datasets(f, p: Path, names) -> None:
+    """Read every dataset of the layout in row blocks: HDF5 checks the Fletcher-32 sums."""
+    for name in names:
+        ds = f[name]
+        try:
+            if ds.ndim == 0 or ds.shape[0] == 0:
+                ds[()]
+            else:
+                row = ds.dtype.itemsize * int(np.prod(ds.shape[1:]))
+                step = max(1, (1 << 22) // max(1, row))
+                for i in range(0, ds.shape[0], step):
+                    ds[i:i + step]
+        except (OSError, RuntimeError, ValueError, TypeError) as exc:
+            raise InputError(f"{p}: corrupt run file: dataset {name} "
+                             f"({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})") from None
+
+
+def read_run(path: str | os.PathLike, *, verify: bool = True, load_case: bool = True,
+             check_version: bool = False) -> RunContents:
+    """Open and validate the run file *path* (module docstring); InputError on any fault."""
+    import h5py
+
+    from .. import __version__
+    from .runfile import FORMAT_VERSION, KIND, profile_sha256
+
+    p = Path(path)
+    if not p.exists():
+        raise InputError(f"{p}: file not found")
+    if not p.is_file():
+        raise InputError(f"{p}: not a file")
+    try:
+        f = h5py.File(p, "r")
+    except OSError as exc:
+        raise InputError(f"{p}: not a readable HDF5 file, truncated or corrupt "
+                         f"({str(exc).splitlines()[0]})") from None
+    try:
+        with f:
+            return _read(f, p, verify, load_case, check_version, __version__, FORMAT_VERSION,
+                         KIND, profile_sha256)
+    except InputError:
+        raise
+    except (OSError, RuntimeError, KeyError, ValueError, TypeError) as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise InputError(f"{p}: corrupt run file ({msg})") from None
+
+
+def _read(f, p, verify, load_case, check_version, version, fmt_version, kind, sha_of):
+    import h5py
+
+    try:
+        attrs = {k: _value(v) for k, v in f.attrs.items()}
+    except (OSError, RuntimeError, TypeError) as exc:
+        raise InputError(f"{p}: corrupt run file attributes ({str(exc).splitlines()[0]})") from None
+    if attrs.get("kind") != kind:
+        raise InputError(f"{p}: not an evolve evolution run file (kind: {attrs.get('kind', 'none')})")
+    for name, check in ROOT_ATTRS.items():
+        if name not in attrs:
+            raise InputError(f"{p}: corrupt run file: attribute {name} missing")
+        attrs[name] = _check_attr(p, name, attrs[name], check)
+    if attrs["runfile_format"] != fmt_version:
+        raise InputError(f"{p}: run-file format {attrs['runfile_format']}, this evolve reads "
+                         f"format {fmt_version}")
+    if check_version and attrs["evolve_version"] != version:
+        raise InputError(f"{p}: written by evolve {attrs['evolve_version']}, this is evolve "
+                         f"{version} (resume needs the same version to continue bit-identically)")
+    done, target = attrs["passages_done"], attrs["target_passes"]
+    if done > target:
+        raise InputError(f"{p}: corrupt run file: passages_done {done} beyond target_passes {target}")
+    if "summary/mean_wear" not in f or not isinstance(f["summary/mean_wear"], h5py.Dataset) \
+            or f["summary/mean_wear"].ndim != 2:
+        raise InputError(f"{p}: corrupt run file: dataset summary/mean_wear missing or not 2-D")
+    n_w = int(f["summary/mean_wear"].shape[1])
+    layout = _layout(n_w)
+    sizes: dict[str, int] = {"w": n_w}
+    for name, dims in layout.items():
+        obj = f.get(name)
+        if not isinstance(obj, h5py.Dataset):
+            raise InputError(f"{p}: corrupt run file: dataset {name} missing")
+        if obj.ndim != len(dims):
+            raise InputError(f"{p}: corrupt run file: dataset {name} has {obj.ndim} axes, "
+                             f"expected {len(dims)}")
+        for axis, (sym, n) in enumerate(zip(dims, obj.shape)):
+            if sizes.setdefault(sym, int(n)) != n:
+                raise InputError(f"{p}: corrupt run file: dataset {name} axis {axis} has "
+                                 f"{n} entries, other datasets {sizes[sym]}")
+    if sizes["c"] < 2 or sizes["s"] < 1 or sizes["t"] < 1:
+        raise InputError(f"{p}: corrupt run file: empty grid, snapshots or traffic")
+    if sizes["r"] != done:
+        raise InputError(f"{p}: corrupt run file: {sizes['r']} summary rows for "
+                         f"passages_done = {done}")
+    if verify:
+        _verify_datasets(f, p, layout)
+    rows = f["summary/passage"][...]
+    if rows.size and not np.array_equal(rows, np.arange(1, done + 1)):
+        raise InputError(f"{p}: corrupt run file: summary/passage is not 1..{done}")
+    snaps = f["snapshots/passage"][...]
+    if snaps[0] != 0 or np.any(np.diff(snaps) <= 0) or snaps[-1] > done:
+        raise InputError(f"{p}: corrupt run file: snapshots/passage not increasing from 0 "
+                         f"to at most {done}")
+    profile = np.asarray(f["state/profile"][...], dtype=float)
+    sha = sha_of(profile)
+    ok = sha == attrs["profile_sha256"]
+    if verify and not ok:
+        raise InputError(f"{p}: corrupt run file: profile sha256 {sha[:12]}... differs from "
+                         f"the recorded {attrs['profile_sha256'][:12]}...")
+    if verify and not np.all(np.isfinite(profile)):
+        raise InputError(f"{p}: corrupt run file: state/profile not finite")
+    case = None
+    if load_case:
+        case = recorded_case(p, attrs)
+        from .initial import evolution_grid
+
+        grid = evolution_grid(case)
+        if grid.n_cells != sizes["c"]:
+            raise InputError(f"{p}: grid of {sizes['c']} cells does not match the case "
+                             f"({grid.n_cells})")
+        if case.vehicle.n_wheels != n_w:
+            raise InputError(f"{p}: corrupt run file: {n_w} wheels in the summary, the case "
+                             f"has {case.vehicle.n_wheels}")
+    return RunContents(path=p, attrs=attrs, n_cells=sizes["c"], n_wheels=n_w,
+                       n_snapshots=sizes["s"], summary_rows=sizes["r"], passages_done=done,
+                       target_passes=target, profile=profile, profile_sha256=sha,
+                       profile_sha256_ok=ok, case=case)
+
+
+def recorded_case(p: Path, attrs: dict):
+    """The case a run file records, checked against its fingerprint."""
+    from ..case import case_from_text
+
+    try:
+        case = case_from_text(attrs["case_toml"], source=str(attrs.get("case_source", "")),
+                              overrides=json.loads(attrs["case_overrides"]))
+    except InputError as exc:
+        raise InputError(f"{p}: the recorded case no longer loads ({exc})") from None
+    if case.fingerprint() != attrs["case_fingerprint"]:
+        raise InputError(f"{p}: the recorded case gives fingerprint {case.fingerprint()[:12]}... "
+                         f"with this evolve, the file records {attrs['case_fingerprint'][:12]}... "
+                         "(case definition changed)")
+    return case
