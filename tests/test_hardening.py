@@ -197,3 +197,67 @@ def test_run_file_records_numba_version(small_run):
 
     with h5py.File(small_run, "r") as f:
         assert f.attrs["numba_version"] == version("numba")
+
+
+# -- paths and the file system ------------------------------------------------------------
+def test_symlink_shares_the_lock_of_its_target(small_run, tmp_path, capsys):
+    import shutil
+
+    from evolve.evolution.runfile import run_lock
+
+    run = tmp_path / "a.h5"
+    shutil.copy(small_run, run)
+    link = tmp_path / "link.h5"
+    link.symlink_to(run.name)
+    with run_lock(run):
+        refused(capsys, ["resume", str(link), "--quiet", "--passes", "1"], "in use")
+
+
+def test_resume_through_a_symlink_writes_the_target(small_run, tmp_path, capsys):
+    import shutil
+
+    from evolve.evolution.runfile import open_run
+
+    run = tmp_path / "a.h5"
+    shutil.copy(small_run, run)
+    link = tmp_path / "link.h5"
+    link.symlink_to(run.name)
+    assert main(["resume", str(link), "--quiet", "--passes", "1"]) == 0
+    assert link.is_symlink() and open_run(run).passages_done == 5
+
+
+def test_hard_linked_run_file_is_refused(small_run, tmp_path, capsys):
+    import os
+    import shutil
+
+    run = tmp_path / "a.h5"
+    shutil.copy(small_run, run)
+    os.link(run, tmp_path / "b.h5")
+    before = run.read_bytes()
+    refused(capsys, ["resume", str(tmp_path / "b.h5"), "--quiet", "--passes", "1"], "hard links")
+    assert run.read_bytes() == before
+
+
+def test_read_only_and_foreign_files_are_not_replaced(small_run, tmp_path, capsys):
+    import os
+    import shutil
+
+    run = tmp_path / "a.h5"
+    shutil.copy(small_run, run)
+    before = run.read_bytes()
+    run.chmod(0o444)
+    refused(capsys, ["resume", str(run), "--quiet", "--passes", "1"], "read-only")
+    refused(capsys, ["run", QUICK, "-o", str(run), "--force", "--quiet", "--passes", "1",
+                     *sets(QS)], "read-only")
+    assert run.read_bytes() == before and run.stat().st_mode & 0o777 == 0o444
+    if os.geteuid() == 0:   # as root the file can be given to another user
+        run.chmod(0o644)
+        os.chown(run, 12345, 12345)
+        refused(capsys, ["resume", str(run), "--quiet", "--passes", "1"], "another user")
+        assert run.read_bytes() == before and run.stat().st_uid == 12345
+
+
+def test_case_name_never_escapes_the_plot_folder(tmp_path):
+    from evolve.case import file_stem
+
+    assert "/" not in file_stem("../../escaped") and not file_stem("..").startswith(".")

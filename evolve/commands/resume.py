@@ -21,12 +21,14 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from ..evolution.runfile import run_lock
+    from ..io.atomic import check_replaceable, resolved
 
     n = check_passes(args.passes)
     if args.overrides and not args.case:
         raise InputError("--set: only with --case (the run file records its own case)")
     if not Path(args.runfile).is_file():
         raise InputError(f"{args.runfile}: file not found")
+    check_replaceable(resolved(args.runfile))   # before a passage is computed
     with run_lock(args.runfile):
         return _resume(args, n)
 

@@ -68,11 +68,13 @@ def drive(path, engine, profile, *, passages_done: int, target: int, run_time: f
 def run(args) -> int:
     from ..evolution.api import start_run
     from ..evolution.runfile import run_lock
+    from ..io.atomic import check_replaceable, resolved
 
     case = case_from_args(args)
     out = check_output_path(args.output, "-o")
     if out.exists() and not args.force:
         raise InputError(f"-o {out}: file exists (use --force to overwrite)")
+    check_replaceable(resolved(out), "-o")   # before the (long) model build
     n = check_passes(args.passes) or case.evolution.passes
     with run_lock(out):
         engine, profile, n = start_run(case, out, passes=n, force=args.force)

@@ -216,11 +216,15 @@ def run_lock(path: str | os.PathLike):
     """Exclusive advisory lock of a run file for one writing process.
 
     Held by ``run`` and ``resume`` while they write *path* (lock file ``.NAME.lock`` beside
-    it, kept). A second writer gets an InputError instead of interleaving checkpoints.
+    the file *path* resolves to, kept, so that a symbolic link and its target share one
+    lock; a file with several hard links is refused). A second writer gets an InputError instead of interleaving checkpoints.
     Under the lock, temporary files left by a killed checkpoint are removed.
     """
+    from ..io.atomic import resolved
+
     p = Path(path)
-    lock = p.with_name(f".{p.name}.lock")
+    real = resolved(p)   # one lock per file, whatever name (symbolic link) it is reached by
+    lock = real.with_name(f".{real.name}.lock")
     try:
         fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
     except OSError as exc:
@@ -230,7 +234,14 @@ def run_lock(path: str | os.PathLike):
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             raise InputError(f"{p}: in use by another evolve process (lock {lock})") from None
-        for tmp in stale_temporaries(p):
+        try:
+            links = os.stat(real).st_nlink
+        except FileNotFoundError:
+            links = 1
+        if links > 1:
+            raise InputError(f"{p}: has {links} hard links; a checkpoint replaces the file, "
+                             "which would separate them (copy the file instead)")
+        for tmp in stale_temporaries(real):
             tmp.unlink(missing_ok=True)
         yield
     finally:
@@ -257,12 +268,16 @@ def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
     """
     import h5py
 
+    from ..io.atomic import check_replaceable, resolved
+
     p = Path(path)
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
-        raise InputError(f"-o {p}: folder {parent} does not exist")
+        raise InputError(f"{p}: folder {parent} does not exist")
     if p.exists() and not force:
-        raise InputError(f"-o {p}: file exists (use --force to overwrite)")
+        raise InputError(f"{p}: file exists (use --force to overwrite)")
+    p = resolved(p)
+    check_replaceable(p)
     grid = evolution_grid(case)
     profile = np.ascontiguousarray(profile, dtype=float)
     if profile.shape != (grid.n_cells,):
@@ -366,7 +381,10 @@ def write_checkpoint(path: str | os.PathLike, *, passages_done: int, profile: np
     """
     import h5py
 
-    p = Path(path)
+    from ..io.atomic import check_replaceable, resolved
+
+    p = resolved(path)
+    check_replaceable(p)
     tmp = _temp_beside(p)
     try:
         with h5py.File(p, "r") as src, h5py.File(tmp, "w") as dst:
