@@ -51,6 +51,11 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line(exc) -> str:
+    """The message on one line (library messages, e.g. HDF5's, may hold line breaks)."""
+    return " ".join(str(exc).split())
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -60,17 +65,17 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args._run(args) or 0)
     except InputError as exc:
-        print(f"evolve: error: {exc}", file=sys.stderr)
+        print(f"evolve: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except EdgeRegimeError as exc:  # a run told to stop on an edge regime did so
-        print(f"evolve: stopped: {exc}", file=sys.stderr)
+        print(f"evolve: stopped: {_one_line(exc)}", file=sys.stderr)
         return 3
     except BrokenPipeError:  # output piped into e.g. `head`: not an error of ours
         sys.stderr.close()
         return 0
     except OSError as exc:  # a file the user named cannot be written or read
         where = f"{exc.filename}: " if exc.filename else ""
-        print(f"evolve: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        print(f"evolve: error: {where}{_one_line(exc.strerror or exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("evolve: interrupted", file=sys.stderr)

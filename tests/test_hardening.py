@@ -261,3 +261,49 @@ def test_case_name_never_escapes_the_plot_folder(tmp_path):
     from evolve.case import file_stem
 
     assert "/" not in file_stem("../../escaped") and not file_stem("..").startswith(".")
+
+
+# -- disk full and other write errors -----------------------------------------------------
+FSIZE_SCRIPT = """
+import resource, signal, sys
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+limit = int(sys.argv[1])
+resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+from evolve.cli import main
+runs = [a.split("\\x1f") for a in sys.argv[2:]]
+sys.exit(sum(main(argv) << (2 * i) for i, argv in enumerate(runs)))
+"""
+
+
+def run_limited(limit, *argvs, rlimit_as=None):
+    """Run each argv in one subprocess with a file-size limit; (returncode, stderr)."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
+    proc = subprocess.run([sys.executable, "-c", FSIZE_SCRIPT, str(limit),
+                           *("\x1f".join(a) for a in argvs)],
+                          capture_output=True, text=True, env=env, timeout=300)
+    return proc.returncode, proc.stderr
+
+
+def test_disk_full_gives_one_line_and_keeps_the_last_checkpoint(small_run, tmp_path):
+    import shutil
+
+    run = tmp_path / "a.h5"
+    shutil.copy(small_run, run)
+    before = run.read_bytes()
+    new = tmp_path / "new.h5"
+    rc, err = run_limited(len(before) // 3,
+                          ["resume", str(run), "--quiet", "--passes", "2"],
+                          ["run", QUICK, "-o", str(run), "--force", "--quiet", "--passes", "2",
+                           *sets(QS)],
+                          ["run", QUICK, "-o", str(new), "--quiet", "--passes", "2", *sets(QS)])
+    lines = err.strip().splitlines()
+    # three commands, each exit 2 (encoded in two bits each), no abort or segfault
+    assert rc == 2 + (2 << 2) + (2 << 4), (rc, err)
+    assert len(lines) == 3 and all("cannot write (File too large)" in ln for ln in lines), err
+    assert "Traceback" not in err
+    assert run.read_bytes() == before                           # last checkpoint intact
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".a.h5.lock", ".new.h5.lock", "a.h5"]

@@ -46,7 +46,7 @@ import numpy as np
 from .. import __version__, roughness
 from ..case import Case
 from ..errors import InputError
-from ..io.h5 import write_case_attrs
+from ..io.h5 import memory_h5, write_case_attrs
 from .engine import PassageSummary
 from .initial import Grid, evolution_grid
 from .traffic import TrafficCondition
@@ -287,7 +287,7 @@ def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
     spec, bands = _spectra(profile, grid, centres)
     tmp = _temp_beside(p)
     try:
-        with h5py.File(tmp, "w") as f:
+        with memory_h5(tmp, p) as f:   # HDF5 never writes to disk (see memory_h5)
             write_case_attrs(f, case, KIND)
             e = case.evolution
             f.attrs.update({
@@ -387,7 +387,7 @@ def write_checkpoint(path: str | os.PathLike, *, passages_done: int, profile: np
     check_replaceable(p)
     tmp = _temp_beside(p)
     try:
-        with h5py.File(p, "r") as src, h5py.File(tmp, "w") as dst:
+        with h5py.File(p, "r") as src, memory_h5(tmp, p) as dst:
             for key, value in src.attrs.items():
                 dst.attrs[key] = value
             for name in src:

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import stat
 import tempfile
 from pathlib import Path
 
 from ..errors import InputError
+
+#: errno values of a failed write: disk full, file-size limit, quota, I/O error
+WRITE_ERRORS = {errno.ENOSPC, errno.EFBIG, errno.EDQUOT, errno.EIO}
 
 
 def resolved(path) -> Path:
@@ -51,9 +55,15 @@ def atomic_path(path, suffix: str = ".tmp"):
     os.umask(umask)
     os.chmod(tmp, 0o666 & ~umask)
     try:
-        yield Path(tmp)
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
+        try:
+            yield Path(tmp)
+            with open(tmp, "rb+") as fh:
+                os.fsync(fh.fileno())
+        except OSError as exc:
+            if exc.errno not in WRITE_ERRORS:
+                raise
+            raise InputError(f"{p}: cannot write ({exc.strerror}); the existing file, if "
+                             "any, is unchanged") from None
         os.replace(tmp, p)
     finally:
         if os.path.exists(tmp):

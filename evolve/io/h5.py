@@ -16,6 +16,7 @@ Files are written to a temporary name in the same folder and moved into place wi
 from __future__ import annotations
 
 import contextlib
+import itertools
 import json
 import os
 from pathlib import Path
@@ -62,18 +63,53 @@ def scale(group, name: str, data, units: str, description: str = ""):
     return ds
 
 
+_MEMORY_FILES = itertools.count()
+
+
+@contextlib.contextmanager
+def memory_h5(tmp: str | os.PathLike, target: str | os.PathLike):
+    """A new HDF5 file built in memory, written to *tmp* in one piece when the block ends.
+
+    HDF5 itself never writes to disk: a write error (disk full, file-size limit, I/O
+    error) is then an ordinary Python ``OSError`` on one ``write`` call, raised as an
+    InputError naming *target*, instead of a failure inside the HDF5 library, whose file
+    close after a failed write can crash the process (double free, segmentation fault).
+    """
+    import h5py
+
+    f = h5py.File(f"evolve-memory-{os.getpid()}-{next(_MEMORY_FILES)}.h5", "w",
+                  driver="core", backing_store=False)
+    try:
+        yield f
+        f.flush()
+        image = f.id.get_file_image()
+    finally:
+        f.close()
+    write_bytes(tmp, image, target)
+
+
+def write_bytes(tmp: str | os.PathLike, data: bytes, target: str | os.PathLike) -> None:
+    """Write *data* to *tmp* and fsync it; a write error is an InputError naming *target*."""
+    try:
+        with open(tmp, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+    except OSError as exc:
+        raise InputError(f"{target}: cannot write ({exc.strerror or exc}); "
+                         "the existing file, if any, is unchanged") from None
+
+
 @contextlib.contextmanager
 def atomic_h5(path: str | os.PathLike):
     """Open a new HDF5 file for writing that appears at *path* only when complete."""
-    import h5py
-
     from .atomic import atomic_path
 
     p = Path(path)
     if not p.parent.is_dir():
         raise InputError(f"{p}: folder {p.parent} does not exist")
     with atomic_path(p) as tmp:
-        with h5py.File(tmp, "w") as f:
+        with memory_h5(tmp, p) as f:
             yield f
 
 
