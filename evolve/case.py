@@ -220,6 +220,11 @@ class Evolution:
         None, bounds=(-1e3, 1e3), max_items=MAX_LIST, unit="rad", doc="initial = sines: phase of each sine (default 0)")
     initial_csv: str = field("", doc="initial = csv: file (position m, height m), relative "
                                      "to the case file")
+    csv_max_height: float = field(
+        1e-3, bounds=(1e-6, 1.0), unit="m", check="positive",
+        doc="largest |height - mean| accepted in a roughness CSV (initial = csv and "
+            "passage --roughness); rail roughness is micrometres, heights above 1 mm are "
+            "usually given in the wrong unit")
     path_step: float | None = field(None, bounds=(1e-7, 1.0), unit="m", check="positive",
                                     doc="quasistatic wheel path step (default: cell_size)")
     curvature_filter: str = field(

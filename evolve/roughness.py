@@ -32,6 +32,7 @@ Profiles
 
 from __future__ import annotations
 
+import array
 import csv
 from dataclasses import dataclass
 from pathlib import Path
@@ -281,49 +282,85 @@ def sines_profile(x, wavelengths, amplitudes, phases=None) -> np.ndarray:
     return out
 
 
-def read_profile_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+CSV_MAX_ROWS = 10_000_000       #: rows of a roughness CSV (10 km at 1 mm; 160 MB as read)
+CSV_MAX_BYTES = 2 << 30          #: bytes of a roughness CSV
+CSV_MAX_HEIGHT = 1e-3            #: m, default largest |height - mean| (above: a unit error?)
+
+
+def read_profile_csv(path: str | Path, *, max_height: float = CSV_MAX_HEIGHT,
+                     max_rows: int = CSV_MAX_ROWS) -> tuple[np.ndarray, np.ndarray]:
     """Read a measured profile: two columns position (m), height (m, positive down).
 
-    Lines starting with ``#`` and a non-numeric header line are skipped.
+    Lines starting with ``#`` and a non-numeric header line are skipped. The file is read
+    line by line and refused (InputError) beyond *max_rows* rows or :data:`CSV_MAX_BYTES`,
+    and when a height departs from the mean by more than *max_height* (m; the case key
+    ``evolution.csv_max_height``, 1 mm by default: rail roughness is micrometres, larger
+    values are usually heights given in um or mm).
     """
     p = Path(path)
-    text = read_text(p, "roughness CSV")
-    pos, height = [], []
-    rows = csv.reader(line for line in text.splitlines() if line.strip() and not line.startswith("#"))
-    for lineno, row in enumerate(rows):
-        if len(row) < 2:
-            raise InputError(f"{p}: roughness CSV row {lineno + 1}: expected position,height")
-        try:
-            x, h = float(row[0]), float(row[1])
-        except ValueError:
-            if lineno == 0:
-                continue  # header, e.g. position_m,height_m
-            raise InputError(f"{p}: roughness CSV row {lineno + 1}: not a number ({row[:2]})") from None
-        if not (np.isfinite(x) and np.isfinite(h)):
-            raise InputError(f"{p}: roughness CSV row {lineno + 1}: not finite")
-        pos.append(x)
-        height.append(h)
+    try:
+        size = p.stat().st_size
+    except FileNotFoundError:
+        raise InputError(f"{p}: roughness CSV not found") from None
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read roughness CSV ({exc.strerror})") from None
+    if size > CSV_MAX_BYTES:
+        raise InputError(f"{p}: roughness CSV of {size} bytes (at most {CSV_MAX_BYTES})")
+    pos, height = array.array("d"), array.array("d")   # 16 bytes per row
+    try:
+        with open(p, newline="") as fh:
+            lines = (line for line in fh if line.strip() and not line.startswith("#"))
+            for lineno, row in enumerate(csv.reader(lines)):
+                if lineno >= max_rows:
+                    raise InputError(f"{p}: roughness CSV: more than {max_rows} rows")
+                if len(row) < 2:
+                    raise InputError(f"{p}: roughness CSV row {lineno + 1}: expected position,height")
+                try:
+                    x, h = float(row[0]), float(row[1])
+                except ValueError:
+                    if lineno == 0:
+                        continue  # header, e.g. position_m,height_m
+                    raise InputError(f"{p}: roughness CSV row {lineno + 1}: not a number "
+                                     f"({row[:2]})") from None
+                if not (np.isfinite(x) and np.isfinite(h)):
+                    raise InputError(f"{p}: roughness CSV row {lineno + 1}: not finite")
+                pos.append(x)
+                height.append(h)
+    except (IsADirectoryError, PermissionError, UnicodeDecodeError, csv.Error) as exc:
+        raise InputError(f"{p}: cannot read roughness CSV ({exc.__class__.__name__})") from None
     if len(pos) < 2:
         raise InputError(f"{p}: roughness CSV: fewer than 2 samples")
-    x = np.asarray(pos)
+    x = np.frombuffer(pos, dtype=float).copy()
+    del pos
     if np.any(np.diff(x) <= 0):
         raise InputError(f"{p}: roughness CSV: positions must be strictly increasing")
-    return x, np.asarray(height)
+    h = np.frombuffer(height, dtype=float).copy()
+    worst = float(np.max(np.abs(h - h.mean())))
+    if worst > max_height:
+        raise InputError(f"{p}: roughness CSV: heights depart {worst:.3g} m from their mean, "
+                         f"more than {max_height:g} m (heights must be in m; set "
+                         "evolution.csv_max_height to accept more)")
+    return x, h
+
+
+def check_coverage(path, x: np.ndarray, lo: float, hi: float, what: str) -> None:
+    """InputError unless the measured positions *x* cover ``[lo, hi]`` (m), *what* the span."""
+    if x[0] > lo + 1e-9 * max(1.0, abs(lo)) or x[-1] < hi - 1e-9 * max(1.0, abs(hi)):
+        raise InputError(f"{path}: roughness CSV too short: covers [{x[0]:.6g}, {x[-1]:.6g}] m, "
+                         f"{what} needs [{lo:.6g}, {hi:.6g}] m")
 
 
 def profile_from_csv(path: str | Path, n: int, dx: float, *,
-                     max_spacing: float = CSV_MAX_SPACING) -> np.ndarray:
+                     max_spacing: float = CSV_MAX_SPACING,
+                     max_height: float = CSV_MAX_HEIGHT) -> np.ndarray:
     """A measured profile resampled (linear interpolation) onto ``x_0 + i dx``, i < n.
 
     ``x_0`` is the first measured position. The measurement must cover ``(n - 1) dx`` and
     its largest sample spacing must not exceed *max_spacing* (m) nor ``4 dx``: coarser
     data cannot represent the short wavelengths the grid resolves.
     """
-    x, h = read_profile_csv(path)
-    needed = (n - 1) * dx
-    if x[-1] - x[0] < needed * (1 - 1e-9):
-        raise InputError(f"{path}: roughness CSV too short: covers {x[-1] - x[0]:.6g} m, "
-                         f"the section needs {needed:.6g} m")
+    x, h = read_profile_csv(path, max_height=max_height)
+    check_coverage(path, x, x[0], x[0] + (n - 1) * dx, "the section")
     limit = min(max_spacing, 4.0 * dx)
     coarsest = float(np.max(np.diff(x)))
     if coarsest > limit * (1 + 1e-9):

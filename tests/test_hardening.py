@@ -307,3 +307,70 @@ def test_disk_full_gives_one_line_and_keeps_the_last_checkpoint(small_run, tmp_p
     assert "Traceback" not in err
     assert run.read_bytes() == before                           # last checkpoint intact
     assert sorted(p.name for p in tmp_path.iterdir()) == [".a.h5.lock", ".new.h5.lock", "a.h5"]
+
+
+# -- roughness CSV: plausibility, coverage, bounded read ----------------------------------
+def write_csv(path, x, h):
+    path.write_text("position_m,height_m\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(x, h)))
+    return path
+
+
+def csv_run(tmp_path, csv, *more):
+    return ["run", QUICK, "-o", str(tmp_path / "c.h5"), "--passes", "1", "--quiet", *sets(QS),
+            "--set", 'evolution.initial="csv"', "--set", f'evolution.initial_csv="{csv}"',
+            *more]
+
+
+def csv_passage(tmp_path, csv):
+    return ["passage", QUICK, "-o", str(tmp_path / "p.h5"), "--roughness", str(csv),
+            "--x-end", "0.05"]
+
+
+@pytest.mark.parametrize("heights,needle", [
+    (1e294, "csv_max_height"),   # overflow
+    (5.0, "csv_max_height"),     # micrometres given as metres
+])
+def test_implausible_roughness_heights_need_the_opt_in_key(tmp_path, capsys, heights, needle):
+    import numpy as np
+
+    x = np.arange(0.0, 0.06, 1e-4)
+    csv = write_csv(tmp_path / "r.csv", x, heights * np.sin(2 * np.pi * x / 0.01))
+    refused(capsys, csv_run(tmp_path, csv), needle)
+    refused(capsys, csv_passage(tmp_path, csv), needle)
+    assert not (tmp_path / "c.h5").exists() and not (tmp_path / "p.h5").exists()
+
+
+def test_roughness_height_opt_in_key_accepts_larger_heights(tmp_path):
+    import numpy as np
+
+    x = np.arange(0.0, 0.06, 1e-4)
+    csv = write_csv(tmp_path / "r.csv", x, 2e-3 * np.sin(2 * np.pi * x / 0.01))
+    from evolve.roughness import read_profile_csv
+
+    with pytest.raises(Exception, match="csv_max_height"):
+        read_profile_csv(csv)
+    assert read_profile_csv(csv, max_height=5e-3)[1].max() > 1e-3
+
+
+def test_passage_roughness_csv_must_cover_the_section(tmp_path, capsys):
+    import numpy as np
+
+    x = np.arange(0.0, 0.025, 1e-4)     # 25 mm of a 50 mm section
+    csv = write_csv(tmp_path / "short.csv", x, 1e-6 * np.sin(x))
+    refused(capsys, csv_passage(tmp_path, csv), "too short")
+    refused(capsys, csv_run(tmp_path, csv), "too short")
+
+
+def test_passage_roughness_tiny_position_step_refused_before_allocation(tmp_path, capsys):
+    csv = write_csv(tmp_path / "step.csv", [-20.0, -20.0 + 1e-12, 1.0], [0.0, 0.0, 0.0])
+    refused(capsys, csv_passage(tmp_path, csv), "--roughness", "position step")
+
+
+def test_roughness_csv_row_limit(tmp_path, capsys, monkeypatch):
+    from evolve import roughness
+
+    monkeypatch.setattr(roughness, "CSV_MAX_ROWS", 1000)
+    monkeypatch.setattr(roughness.read_profile_csv, "__kwdefaults__",
+                        {"max_height": roughness.CSV_MAX_HEIGHT, "max_rows": 1000})
+    csv = write_csv(tmp_path / "long.csv", [i * 1e-4 for i in range(5000)], [0.0] * 5000)
+    refused(capsys, csv_run(tmp_path, csv), "more than 1000 rows")

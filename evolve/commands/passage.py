@@ -44,13 +44,32 @@ def parse_sine(text: str):
     return lambda X: amp * np.sin(k * np.asarray(X))
 
 
-def profile_from_file(path: str):
-    """A measured CSV profile on a uniform grid (its smallest sample spacing)."""
-    from ..roughness import read_profile_csv
+MAX_PROFILE_SAMPLES = 50_000_000  #: samples of a resampled --roughness profile
+
+
+def profile_from_file(path: str, case=None, x_lo: float | None = None,
+                      x_hi: float | None = None):
+    """A measured CSV profile on a uniform grid (its smallest sample spacing).
+
+    With *x_lo*, *x_hi* (m) the CSV must cover that span (the roughness every wheel runs
+    over); the resampled grid is refused before allocation when it would exceed
+    :data:`MAX_PROFILE_SAMPLES` or the memory budget.
+    """
+    from ..resources import check_memory
+    from ..roughness import CSV_MAX_HEIGHT, check_coverage, read_profile_csv
     from ..timedomain import Profile
 
-    x, h = read_profile_csv(path)
+    max_height = case.evolution.csv_max_height if case is not None else CSV_MAX_HEIGHT
+    x, h = read_profile_csv(path, max_height=max_height)
+    if x_lo is not None and x_hi is not None:
+        check_coverage(path, x, x_lo, x_hi, "the passage")
     dx = float(np.min(np.diff(x)))
+    n = (x[-1] - x[0]) / dx + 1
+    if n > MAX_PROFILE_SAMPLES:
+        raise InputError(f"--roughness {path}: smallest position step {dx:.3g} m over "
+                         f"{x[-1] - x[0]:.6g} m gives {n:.3g} samples (at most "
+                         f"{MAX_PROFILE_SAMPLES}); resample the profile more coarsely")
+    check_memory(6 * 8 * n, "--roughness", f"the profile resampled to {n:.3g} samples")
     n = int(np.floor((x[-1] - x[0]) / dx + 1e-9)) + 1
     grid = x[0] + dx * np.arange(n)
     return Profile(x0=float(x[0]), dx=dx, heights=np.interp(grid, x, h))
@@ -64,21 +83,29 @@ def run(args) -> int:
     if args.plot:
         check_output_path(args.plot, "--plot")
     case = case_from_args(args)
+    x_end = case.evolution.section_length + args.x_start if args.x_end is None else args.x_end
+    if not (np.isfinite(args.x_start) and np.isfinite(x_end)):
+        raise InputError(f"--x-start, --x-end: must be finite ({args.x_start}, {x_end})")
+    if not x_end > args.x_start:
+        raise InputError(f"--x-end {x_end}: must exceed --x-start {args.x_start}")
     if args.roughness:
-        rough = profile_from_file(args.roughness)
+        rough = profile_from_file(args.roughness, case, args.x_start, x_end)
     elif args.sine:
         rough = parse_sine(args.sine)
     else:
         rough = None
-    x_end = case.evolution.section_length + args.x_start if args.x_end is None else args.x_end
-    if not x_end > args.x_start:
-        raise InputError(f"--x-end {x_end}: must exceed --x-start {args.x_start}")
     # refuse bad settings before the (seconds-long) model build
     from ..timedomain import checks
     from ..timedomain.passage import patch_half_lengths
 
     checks.check_step(case, case.operation.speed, case.timedomain.time_step, rough,
                       patch_half_lengths(case))
+    from ..timedomain.budget import check_passage
+
+    pos = case.vehicle.wheel_positions
+    travel = x_end - args.x_start + case.timedomain.settle_length + pos[-1] - pos[0]
+    check_passage(travel / (case.operation.speed * case.timedomain.time_step), len(pos),
+                  key="--x-end")
     model = track_model(case)
     res = simulate_passage(case, rough, x_start=args.x_start, x_end=x_end, model=model)
     write_passage_h5(res, case, model, out)

@@ -87,4 +87,4 @@ def initial_profile(case: Case, grid: Grid | None = None) -> np.ndarray:
     path = Path(e.initial_csv)
     if not path.is_absolute() and case.source and case.source != "<string>":
         path = Path(case.source).parent / path
-    return roughness.profile_from_csv(path, g.n_cells, g.cell_size)
+    return roughness.profile_from_csv(path, g.n_cells, g.cell_size, max_height=e.csv_max_height)
