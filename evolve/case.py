@@ -13,6 +13,7 @@ are applied to the raw table before validation and recorded in :attr:`Case.overr
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import tomllib
@@ -320,8 +321,23 @@ def case_from_text(text: str, *, source: str = "<string>",
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{where}: not valid TOML ({exc})") from None
+    return case_from_data(data, text=text, source=source, overrides=overrides)
+
+
+@functools.lru_cache(maxsize=4096)
+def _parsed_override(text: str):
+    path, value = parse_override(text)
+    return tuple(path), value
+
+
+def case_from_data(data: dict, *, text: str, source: str = "<string>",
+                   overrides: list[str] | tuple[str, ...] = ()) -> Case:
+    """:func:`case_from_text` from the parsed TOML *data* of *text* (changed in place: pass
+    a copy). Sweeps parse the base case once and build each point from a copy."""
+    where = source or "<string>"
     for ov in overrides:
-        path, value = parse_override(ov)
+        path, value = _parsed_override(ov)
+        path = list(path)
         if path[0] not in SECTIONS and path[0] not in ("case",):
             raise InputError(f"--set {ov}: unknown section {path[0]!r} "
                              f"(known: case, {', '.join(SECTIONS)})")

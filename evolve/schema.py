@@ -23,6 +23,7 @@ file, the dotted key and the reason, e.g.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import types
 import typing
@@ -148,6 +149,13 @@ def convert(value, tp, f: dataclasses.Field, where: str):
     return out
 
 
+@functools.lru_cache(maxsize=None)
+def _schema(cls):
+    """Type hints and file keys of a section class (computed once: sweeps load many cases)."""
+    return (typing.get_type_hints(cls),
+            {toml_key(f): f for f in dataclasses.fields(cls) if f.init})
+
+
 def load_section(cls, table: Any, where: str, *, name: str):
     """Build dataclass *cls* from the TOML table *table* (dict).
 
@@ -157,8 +165,7 @@ def load_section(cls, table: Any, where: str, *, name: str):
         table = {}
     if not isinstance(table, dict):
         raise InputError(f"{where}: {name}: expected a table, got {table!r}")
-    hints = typing.get_type_hints(cls)
-    fields = {toml_key(f): f for f in dataclasses.fields(cls) if f.init}
+    hints, fields = _schema(cls)
     unknown = sorted(set(table) - set(fields))
     if unknown:
         raise InputError(f"{where}: {name}.{unknown[0]}: unknown key "

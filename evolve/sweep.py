@@ -25,19 +25,25 @@ Dask nanny and its point is retried (``retries``).
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import hashlib
 import itertools
 import json
 import logging
+import math
+import time
 import tomllib
 from pathlib import Path
 
-from .case import load_case
+from .case import case_from_data, load_case
 from .errors import InputError
 from .schema import parse_override
 
 KINDS = ("linear", "evolution")
+MAX_POINTS = 100_000     #: points of one sweep
+MAX_WORKERS = 1024       #: local cluster size
+PROGRESS_SECONDS = 2.0   #: seconds between progress lines of the validation
 SUMMARY_FIELDS = ("point", "status", "overrides", "dominant_wavelength_m",
                   "dominant_frequency_hz", "growth", "growth_units", "worker_pid", "seconds",
                   "error")
@@ -69,6 +75,7 @@ class Sweep:
     kind: str
     passes: int | None
     points: tuple[SweepPoint, ...]
+    fingerprints: tuple[str, ...] = ()   #: case fingerprint of each point
 
 
 def _fmt(value) -> str:
@@ -80,8 +87,10 @@ def _fmt(value) -> str:
     return repr(value)
 
 
-def load_sweep(path: str | Path) -> Sweep:
-    """Read and validate a sweep file; every point's case is validated too."""
+def load_sweep(path: str | Path, log=None) -> Sweep:
+    """Read and validate a sweep file; every point's case is validated too (the base case
+    parsed once, each grid value alone first, then every point, with progress lines to
+    *log* every few seconds)."""
     from .io import read_text
 
     p = Path(path)
@@ -113,16 +122,30 @@ def load_sweep(path: str | Path) -> Sweep:
     grid = data.get("grid", {})
     if not isinstance(grid, dict):
         raise InputError(f"{p}: grid: expected a table of key = [values]")
-    if grid:
-        keys = list(grid)
-        for k in keys:
-            if not isinstance(grid[k], list) or not grid[k]:
-                raise InputError(f"{p}: grid.{k}: expected a non-empty array of values")
-        for values in itertools.product(*(grid[k] for k in keys)):
-            combos.append(tuple(f"{k}={_fmt(v)}" for k, v in zip(keys, values)))
     entries = data.get("point", [])
     if not isinstance(entries, list):
         raise InputError(f"{p}: point: expected [[point]] tables")
+    for k in grid:
+        if not isinstance(grid[k], list) or not grid[k]:
+            raise InputError(f"{p}: grid.{k}: expected a non-empty array of values")
+    n_points = (math.prod(len(v) for v in grid.values()) if grid else 0) + len(entries)
+    if n_points > MAX_POINTS:
+        raise InputError(f"{p}: {n_points} points (at most {MAX_POINTS}; split the sweep)")
+    base_text, base_data = _read_base(base, p)
+    if grid:
+        keys = list(grid)
+        # each value alone first: a bad value is named once, not once per combination
+        for k in keys:
+            for v in grid[k]:
+                ov = f"{k}={_fmt(v)}"
+                try:
+                    parse_override(ov)
+                    case_from_data(copy.deepcopy(base_data), text=base_text, source=str(base),
+                                   overrides=[ov])
+                except InputError as exc:
+                    raise InputError(f"{p}: grid.{k} = {_fmt(v)}: {exc}") from None
+        for values in itertools.product(*(grid[k] for k in keys)):
+            combos.append(tuple(f"{k}={_fmt(v)}" for k, v in zip(keys, values)))
     for i, entry in enumerate(entries):
         if not isinstance(entry, dict) or set(entry) - {"set"} or not isinstance(entry.get("set", []), list):
             raise InputError(f"{p}: point[{i}]: expected set = [\"key.path=value\", ...]")
@@ -130,14 +153,33 @@ def load_sweep(path: str | Path) -> Sweep:
     if not combos:
         raise InputError(f"{p}: no points (give a [grid] table or [[point]] entries)")
     points = tuple(SweepPoint(i, c, kind, passes) for i, c in enumerate(combos))
-    for pt in points:  # validate every point before anything runs
+    fingerprints = []
+    last = time.monotonic()
+    for j, pt in enumerate(points):  # validate every point before anything runs
         try:
             for ov in pt.overrides:
                 parse_override(ov)
-            load_case(base, pt.overrides)
+            case = case_from_data(copy.deepcopy(base_data), text=base_text, source=str(base),
+                                  overrides=pt.overrides)
         except InputError as exc:
             raise InputError(f"{p}: point {pt.point_id} ({' '.join(pt.overrides)}): {exc}") from None
-    return Sweep(str(p), base, kind, passes, points)
+        fingerprints.append(case.fingerprint())
+        if log is not None and time.monotonic() - last > PROGRESS_SECONDS:
+            last = time.monotonic()
+            log(f"sweep {p}: validated {j + 1} of {len(points)} points")
+    return Sweep(str(p), base, kind, passes, points, tuple(fingerprints))
+
+
+def _read_base(base: Path, where: Path):
+    import tomllib
+
+    from .io import read_text
+
+    text = read_text(base, "base case file")
+    try:
+        return text, tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{base}: not valid TOML ({exc})") from None
 
 
 def point_is_done(path: Path, fingerprint: str) -> bool:
@@ -214,6 +256,7 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, *, scheduler: str | None = None
     """
     import os
 
+    check_scheduler_options(scheduler, n_workers)
     from distributed import Client, LocalCluster, as_completed
 
     out = Path(out_dir)
@@ -222,9 +265,10 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, *, scheduler: str | None = None
     out.mkdir(parents=True, exist_ok=True)
     rows: dict[str, dict] = {}
     todo = []
-    for pt in sweep.points:
+    for j, pt in enumerate(sweep.points):
         path = out / f"{pt.point_id}.h5"
-        fp = load_case(sweep.base, pt.overrides).fingerprint()
+        fp = (sweep.fingerprints[j] if sweep.fingerprints
+              else load_case(sweep.base, pt.overrides).fingerprint())
         if point_is_done(path, fp):
             rows[pt.point_id] = {"status": "skipped (done)", **_read_summary(path)}
         else:
@@ -248,7 +292,7 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, *, scheduler: str | None = None
     else:
         try:
             client = Client(scheduler, timeout=10)
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
             raise InputError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
     try:
         futures = {}
@@ -272,6 +316,23 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, *, scheduler: str | None = None
         if cluster is not None:
             cluster.close()
     return [rows[p.point_id] | {"point": p.point_id} for p in sweep.points]
+
+
+def check_scheduler_options(scheduler: str | None, n_workers: int | None) -> None:
+    """InputError for a worker count outside ``1..MAX_WORKERS`` or a scheduler address that
+    is not ``[PROTOCOL://]HOST:PORT`` (checked before Dask is started)."""
+    import re
+
+    if n_workers is not None and not 1 <= n_workers <= MAX_WORKERS:
+        raise InputError(f"--workers: must be in 1..{MAX_WORKERS} (got {n_workers})")
+    if scheduler is not None:
+        if n_workers is not None:
+            raise InputError("--workers: only for the local cluster, not with --scheduler")
+        m = re.fullmatch(r"(?:(tcp|tls|inproc|ucx|ws|wss)://)?([A-Za-z0-9._\-\[\]:]*?):(\d{1,5})",
+                         scheduler)
+        if not m or not m.group(2) or not 0 < int(m.group(3)) < 65536:
+            raise InputError(f"--scheduler {scheduler}: expected [tcp://]HOST:PORT, "
+                             "e.g. tcp://127.0.0.1:8786")
 
 
 def _write_summary(out: Path, sweep: Sweep, rows: dict) -> None:

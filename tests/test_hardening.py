@@ -374,3 +374,50 @@ def test_roughness_csv_row_limit(tmp_path, capsys, monkeypatch):
                         {"max_height": roughness.CSV_MAX_HEIGHT, "max_rows": 1000})
     csv = write_csv(tmp_path / "long.csv", [i * 1e-4 for i in range(5000)], [0.0] * 5000)
     refused(capsys, csv_run(tmp_path, csv), "more than 1000 rows")
+
+
+# -- sweeps -------------------------------------------------------------------------------
+def sweep_file(tmp_path, grid):
+    p = tmp_path / "sweep.toml"
+    p.write_text(f'[sweep]\nbase = "{QUICK}"\nkind = "linear"\n[grid]\n' + grid)
+    return p
+
+
+@pytest.mark.parametrize("option,needle", [
+    (["--workers", "-1"], "--workers"), (["--workers", "0"], "--workers"),
+    (["--scheduler", "bogus::addr"], "--scheduler"), (["--scheduler", "tcp://host"], "--scheduler"),
+])
+def test_sweep_options_are_validated_before_dask_starts(tmp_path, capsys, option, needle):
+    p = sweep_file(tmp_path, '"supports.pad_stiffness" = [300e6]\n')
+    refused(capsys, ["sweep", str(p), "-o", str(tmp_path / "out"), *option], needle)
+    assert not (tmp_path / "out").exists()
+
+
+def test_huge_grid_is_refused_before_expansion(tmp_path, capsys):
+    values = ", ".join(str(1e8 + i) for i in range(40))
+    grid = "".join(f'"{k}" = [{values}]\n' for k in (
+        "supports.pad_stiffness", "supports.ballast_stiffness", "contact.wear_coefficient",
+        "operation.speed_kmh"))   # 40^4 = 2.56 M points
+    refused(capsys, ["sweep", str(sweep_file(tmp_path, grid)), "-o", str(tmp_path / "o")],
+            "2560000 points")
+
+
+def test_large_grid_validated_in_bulk_with_progress(tmp_path, monkeypatch):
+    import time
+
+    from evolve import sweep
+
+    monkeypatch.setattr(sweep, "PROGRESS_SECONDS", 0.0)
+    grid = ('"supports.pad_stiffness" = [' + ", ".join(str(1e8 + i) for i in range(50)) + "]\n"
+            '"operation.speed_kmh" = [' + ", ".join(str(50.0 + i) for i in range(40)) + "]\n")
+    log = []
+    t0 = time.perf_counter()
+    s = sweep.load_sweep(sweep_file(tmp_path, grid), log=log.append)
+    assert len(s.points) == 2000 == len(set(s.fingerprints))
+    assert log and "validated" in log[-1] and time.perf_counter() - t0 < 30
+
+
+def test_bad_grid_value_is_named_once(tmp_path, capsys):
+    grid = '"supports.pad_stiffness" = [300e6, 1e300]\n"operation.speed_kmh" = [100.0, 120.0]\n'
+    refused(capsys, ["sweep", str(sweep_file(tmp_path, grid)), "-o", str(tmp_path / "o")],
+            "grid.supports.pad_stiffness = 1e+300")

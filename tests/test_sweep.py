@@ -44,7 +44,7 @@ def test_sweep_file_errors(tmp_path):
         load_sweep(p)
     p = _sweep_file(tmp_path)
     p.write_text(p.read_text().replace("70e6", "-70e6"))
-    with pytest.raises(InputError, match=r"point p000-\w+ .*supports.pad_stiffness: must be > 0"):
+    with pytest.raises(InputError, match=r"grid.supports.pad_stiffness = .*supports.pad_stiffness: must be > 0"):
         load_sweep(p)
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from ..sweep import load_sweep, run_sweep
+from ..sweep import check_scheduler_options, load_sweep, run_sweep
 
 HELP = "run a grid or list of overrides over a base case on Dask (resumable)"
 
@@ -19,8 +19,9 @@ def add_arguments(p):
 
 
 def run(args) -> int:
-    sweep = load_sweep(args.sweep)
+    check_scheduler_options(args.scheduler, args.workers)
     log = (lambda *a: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr))
+    sweep = load_sweep(args.sweep, log=log)
     rows = run_sweep(sweep, args.output, scheduler=args.scheduler, n_workers=args.workers, log=log)
     failed = [r for r in rows if r.get("status") == "failed"]
     print(f"{len(rows)} points: {len(rows) - len(failed)} ok, {len(failed)} failed; "
