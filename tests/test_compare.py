@@ -13,13 +13,14 @@ CASES = Path(__file__).resolve().parents[1] / "cases"
 
 
 def test_band_average_of_constant_growth_is_exact():
-    lam = 33.3 / np.arange(100.0, 2000.0, 1.0)
-    centres = np.array([0.1, 0.05, 0.0316, 0.02, 0.001])
+    lam = 33.3 / np.arange(100.0, 2000.0, 1.0)          # 16.7 mm .. 333 mm
+    centres = np.array([0.1, 0.05, 0.0316, 0.02, 0.001, 0.35, 0.5])
     out = band_average_db(lam, np.full(lam.size, 2e-5), centres, wear_scale=1000)
     expect = 20 * np.log10(1 + 2e-2)
-    np.testing.assert_allclose(out[1:4], expect, rtol=1e-12)
-    assert np.isnan(out[0]) or lam.max() >= 0.1 * 2 ** (1 / 6)  # not covered: 0.1 m band
-    assert np.isnan(out[4])
+    np.testing.assert_allclose(out[:4], expect, rtol=1e-12)   # bands the grid spans
+    assert np.isnan(out[4])      # below the grid
+    assert np.isnan(out[5])      # grazed: 312..333 mm of the 312..393 mm band
+    assert np.isnan(out[6])      # above the grid
 
 
 def test_metrics_detect_agreement_and_disagreement():

@@ -208,6 +208,7 @@ def test_resume_refuses_other_case_and_other_version(tmp_path, capsys):
     before = sha(run)
     assert main(["resume", str(run), "--case", str(other), "--quiet"]) == 2
     assert "not of" in one_error_line(capsys)
+    assert sha(run) == before                  # the refused resume left the file alone
     assert main(["resume", str(run), "--case", str(case), "--passes", "1", "--quiet"]) == 0
     assert profile_of(run)[1] == 3
 

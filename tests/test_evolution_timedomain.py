@@ -3,12 +3,10 @@
 import numpy as np
 import pytest
 
-pytest.importorskip("evolve.timedomain.passage")
-
-from evolve import contact2d  # noqa: E402
-from evolve.case import load_case  # noqa: E402
-from evolve.evolution.engine import build_engine  # noqa: E402
-from evolve.evolution.traffic import resolve_traffic  # noqa: E402
+from evolve import contact2d
+from evolve.case import load_case
+from evolve.evolution.engine import build_engine
+from evolve.evolution.traffic import resolve_traffic
 
 
 def path_density_volume(case, xw, force, kappa):

@@ -22,8 +22,11 @@ def soft():
     return compute_linear_growth(load_case(CASES / "class87-soft.toml", BAND))
 
 
-def test_growth_equals_independent_single_sinusoid_passage(soft):
-    """Each G comes from the force model's F_d, phi_d through the sinusoid driver."""
+def test_growth_is_the_sinusoid_driver_applied_to_the_force_model(soft):
+    """Wiring check, not an independent evaluation: each G is the single-sinusoid passage
+    (the same wear kernel) driven by the force model's F_d, phi_d at that frequency. The
+    kernel itself is checked against quadrature of the memo's wear integral in
+    tests/test_wear_kernel.py and tests/test_sinusoid.py."""
     case = soft.case
     for p, w, f in [(0, 0, 919.0), (2, 1, 895.0), (3, 3, 1150.0)]:
         i = int(np.argmin(abs(soft.frequency - f)))
@@ -50,12 +53,26 @@ def _positive_peaks(f, g, lo=600.0, hi=1200.0):
     return [i for i in idx if lo <= f[i] <= hi and g[i] > 0]
 
 
-def test_soft_pad_several_growth_peaks_wheel2_more_than_wheel1(soft):
-    """Memo section 4.2: three peaks (wheel 1) and five (wheel 2) in 600-1200 Hz."""
-    n1 = [len(_positive_peaks(soft.frequency, soft.growth[p, 0])) for p in range(4)]
-    n2 = [len(_positive_peaks(soft.frequency, soft.growth[p, 1])) for p in range(4)]
-    assert min(n1) >= 2
-    assert sum(n2) > sum(n1)
+def _near(f, peaks, lo, hi):
+    return any(lo <= f[i] <= hi for i in peaks)
+
+
+def test_soft_pad_growth_peaks_wheel2_more_than_wheel1(soft):
+    """Memo section 4.2: three positive growth peaks for wheel 1 and five for wheel 2 in
+    600-1200 Hz. The model gives, at every wheel-1 position, wheel-1 peaks near 680 and
+    920 Hz and a third in 1050-1200 Hz except above the sleeper (2, 3, 3, 3 peaks); wheel 2
+    has 4 to 6 (6, 4, 6, 5), with an extra peak near 778 Hz that wheel 1 never has: the
+    memo's counts within one peak, and its ordering (wheel 2 more than wheel 1) exactly."""
+    f = soft.frequency
+    p1 = [_positive_peaks(f, soft.growth[p, 0]) for p in range(4)]
+    p2 = [_positive_peaks(f, soft.growth[p, 1]) for p in range(4)]
+    assert [len(p) for p in p1] == [2, 3, 3, 3]
+    assert [len(p) for p in p2] == [6, 4, 6, 5]
+    for p in range(4):
+        assert _near(f, p1[p], 665, 695) and _near(f, p1[p], 905, 940)
+        assert _near(f, p1[p], 1050, 1200) == (p != 0)
+        assert _near(f, p2[p], 765, 790) and not _near(f, p1[p], 765, 790)
+    assert sum(map(len, p2)) > sum(map(len, p1))
 
 
 def test_growth_peaks_have_phase_lag_near_135(soft):

@@ -69,9 +69,10 @@ def test_curvature_stencil_matches_numpy():
             -k ** 2 * factor * 1e-5 * np.sin(k * xx), abs=1e-12)
 
 
-@pytest.mark.parametrize("variant", [("memo", "memo"), ("carter", "kinematic"),
-                                     ("foundation", "memo")])
+@pytest.mark.parametrize("variant", [(sb, ts) for sb in ("memo", "carter", "foundation")
+                                     for ts in ("memo", "kinematic")])
 def test_conservation_against_quadrature(variant):
+    """All six variants (slip boundary x transient slip), foundation/kinematic included."""
     c = contact(slip_boundary=variant[0], transient_slip=variant[1])
     x0, dx, n = -0.02, 0.13e-3, 600
     xc = x0 + (np.arange(n) + 0.5) * dx
@@ -150,12 +151,32 @@ def test_constant_force_smooth_rail_closed_form(boundary, substeps):
     assert closed > 1e-11   # a wear depth of order 0.1 nm per passage
 
 
-def test_independent_of_speed_and_traction_zero_gives_no_wear():
+def test_traction_zero_gives_no_wear():
     xw = np.arange(0, 0.02, 1e-4)
     r = np.zeros(300)
     res = passage_wear(CASE.contact, RW, r, -0.005, 1e-4, xw, np.full(xw.size, 1e5),
                        traction=0.0)
     assert np.all(res.wear == 0.0)
+
+
+@pytest.mark.parametrize("variant", [("memo", "memo"), ("foundation", "kinematic")])
+def test_wear_per_passage_independent_of_speed_with_traction(variant):
+    """The slip is a creepage (slip velocity / V), so for the same contact forces along
+    the path the wear per passage does not depend on V: the quasi-static engine gives the
+    same, non-zero wear at 40 and 250 km/h under traction, on a corrugated rail."""
+    from evolve.evolution.engine import build_engine
+    from evolve.evolution.traffic import TrafficCondition
+
+    case = load_case("cases/quickstart.toml", [
+        'evolution.dynamics="quasistatic"', "evolution.section_length=0.1",
+        f'contact.slip_boundary="{variant[0]}"', f'contact.transient_slip="{variant[1]}"'])
+    engine = build_engine(case)
+    x = engine.grid.x
+    profile = 5e-6 * np.sin(2 * np.pi * x / 0.05) + 1e-6 * np.sin(2 * np.pi * x / 0.02)
+    slow, _ = engine.passage(profile, TrafficCondition(0, 1.0, 40 / 3.6, 15e3))
+    fast, _ = engine.passage(profile, TrafficCondition(0, 1.0, 250 / 3.6, 15e3))
+    assert slow.mean() > 1e-12 and np.ptp(slow) > 0
+    np.testing.assert_array_equal(slow, fast)
 
 
 def test_slip_reversal_counted_and_integrated_exactly():
