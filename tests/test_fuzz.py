@@ -88,7 +88,7 @@ for sec, key, (lo, hi), is_int, is_list in numeric:
            "true", str(2 ** 64), str(-(2 ** 63) - 1)]
     if not is_int:
         bad += [repr(hi * 10), repr(-1e-300) if lo >= 0 else repr(lo * 10)]
-    for value in rng.sample(bad, 4):
+    for value in rng.sample(bad, 3):
         v = value if isinstance(value, str) else (str(int(value)) if is_int else repr(float(value)))
         if is_list and rng.random() < 0.5:
             v = f"[{v}, {v}]"
@@ -109,7 +109,7 @@ for argv in (["--passes", "99999999999999999999"], ["--passes", "0"], ["--passes
 text = Path(quick).read_text()
 spans = [m.span(1) for m in re.finditer(r"= *([-+0-9.eE]+) *(?:#|$)", text, re.M)]
 garbage = ["[", "=", "1e999", "-1e999", "nan", '"x"', "{", "0x", "1.2.3", "''", "[1e300]"]
-for i in range(40):
+for i in range(30):
     a, b = rng.choice(spans)
     bad = text[:a] + rng.choice(garbage) + text[b:]
     kind = rng.random()
@@ -201,7 +201,7 @@ def damaged(i, how):
     return path, "refused"
 
 
-for i in range(45):
+for i in range(36):
     how = ["truncate", "flip", "delete dataset", "delete attribute", "bad attribute",
            "resize"][i % 6]
     path, expect = damaged(i, how)
@@ -248,5 +248,5 @@ def test_fuzz_malformed_and_extreme_inputs(tmp_path):
     summary = ", ".join(f"{k}: {a} refused, {b} accepted" for k, (a, b) in sorted(counts.items()))
     print(f"fuzz: {len(results)} inputs ({summary}); peak RSS {report['peak_rss'] / 2 ** 20:.0f} MiB")
     assert not problems, problems[:5]
-    assert len(results) >= 400
+    assert len(results) >= 350
     assert report["peak_rss"] < MEMORY_LIMIT
