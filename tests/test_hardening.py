@@ -295,7 +295,7 @@ def test_disk_full_gives_one_line_and_keeps_the_last_checkpoint(small_run, tmp_p
     shutil.copy(small_run, run)
     before = run.read_bytes()
     new = tmp_path / "new.h5"
-    rc, err = run_limited(len(before) // 3,
+    rc, err = run_limited(20000,   # smaller than any run file, even at passage 0
                           ["resume", str(run), "--quiet", "--passes", "2"],
                           ["run", QUICK, "-o", str(run), "--force", "--quiet", "--passes", "2",
                            *sets(QS)],
@@ -421,3 +421,14 @@ def test_bad_grid_value_is_named_once(tmp_path, capsys):
     grid = '"supports.pad_stiffness" = [300e6, 1e300]\n"operation.speed_kmh" = [100.0, 120.0]\n'
     refused(capsys, ["sweep", str(sweep_file(tmp_path, grid)), "-o", str(tmp_path / "o")],
             "grid.supports.pad_stiffness = 1e+300")
+
+
+@pytest.mark.parametrize("override,key", [
+    ("evolution.snapshot_interval=1", "evolution.snapshot_interval"),
+])
+def test_run_file_that_would_not_fit_in_memory_is_refused(tmp_path, capsys, override, key):
+    # 10^8 passages with a snapshot each: the run file alone would be terabytes
+    refused(capsys, ["run", QUICK, "-o", str(tmp_path / "x.h5"), "--quiet", *sets(QS),
+                     "--passes", str(10 ** 8), "--set", override], key, "memory")
+    assert list(tmp_path.iterdir()) == [tmp_path / ".x.h5.lock"] or not any(
+        p.suffix == ".h5" for p in tmp_path.iterdir())

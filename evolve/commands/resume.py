@@ -52,6 +52,9 @@ def _resume(args, n) -> int:
             print(f"evolve: {state.path}: run complete ({state.passages_done} passages); "
                   "use --passes N for more")
         return 0
+    from ..evolution.runfile import check_run_size
+
+    check_run_size(state.case, state.grid.n_cells, target)
     engine = build_engine(state.case, state.grid)
     return drive(state.path, engine, state.profile, passages_done=state.passages_done,
                  target=target, run_time=state.run_time, quiet=args.quiet)

@@ -15,10 +15,11 @@ def start_run(case: Case, path, *, passes: int | None = None, force: bool = Fals
     """
     from .engine import build_engine
     from .initial import evolution_grid, initial_profile
-    from .runfile import create_run_file
+    from .runfile import check_run_size, create_run_file
 
     n = passes or case.evolution.passes
     grid = evolution_grid(case)
+    check_run_size(case, grid.n_cells, n)
     profile = initial_profile(case, grid)
     engine = build_engine(case, grid)
     engine.validate()  # before the run file is (re)written

@@ -260,6 +260,25 @@ def _spectra(profile: np.ndarray, grid: Grid, centres: np.ndarray):
     return spec, bands
 
 
+def check_run_size(case: Case, n_cells: int, target_passes: int) -> None:
+    """Refuse (InputError) a run whose file at *target_passes*, which each checkpoint holds
+    in memory once (:func:`evolve.io.h5.memory_h5`), or whose snapshots pending between two
+    checkpoints, would not fit in memory: snapshots x cells (profile and spectrum) plus one
+    summary row per passage and wheel."""
+    from ..resources import check_memory
+
+    e = case.evolution
+    n_snap = target_passes // e.snapshot_interval + 1
+    row = 8 * (len(_PER_PASSAGE) + len(_PER_WHEEL) * case.vehicle.n_wheels)
+    file_bytes = 2 * (n_snap * n_cells * 8 * 1.5 + target_passes * row)   # image + copy
+    check_memory(file_bytes, "evolution.snapshot_interval",
+                 f"a run file of {n_snap:.3g} snapshots of {n_cells} cells and "
+                 f"{target_passes:.3g} passages")
+    pending = min(e.checkpoint_interval, target_passes) // e.snapshot_interval + 1
+    check_memory(pending * n_cells * 8.0, "evolution.checkpoint_interval",
+                 f"{pending:.3g} snapshots of {n_cells} cells kept between checkpoints")
+
+
 def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
                     engine_attrs: dict, target_passes: int, force: bool = False) -> None:
     """Write a new run file at passage 0 with the initial *profile* as snapshot 0.
