@@ -7,7 +7,12 @@ analytic limit, and what does not. The figures are made by the package's own com
 (``evolve forces``, ``evolve linear``, ...) where one exists, so the report doubles as an
 end-to-end run of the command line.
 
-``--quick`` skips the evolution run (the slowest section) for a fast check of the rest.
+``--quick`` skips the evolution run (the slowest section) for a fast check of the rest;
+``--output DIR`` writes the report elsewhere (tests).
+
+Verdicts: every "Agrees:" sentence is written by :func:`verdict` from the checks computed
+here; a check that fails turns it into "DOES NOT HOLD (...)" and the script exits with
+status 1 after writing the report, so CI fails when a claim of the report stops being true.
 """
 
 from __future__ import annotations
@@ -43,6 +48,18 @@ def run_cli(*argv: str) -> str:
     return buf.getvalue()
 
 
+VERDICTS: list[tuple[str, list[str]]] = []   #: (claim, failed checks) of this run
+
+
+def verdict(text: str, **checks: bool) -> str:
+    """``"Agrees: " + text`` when every named check holds, else a visible failure (module
+    docstring); recorded in :data:`VERDICTS`."""
+    failed = [name for name, ok in checks.items() if not ok]
+    VERDICTS.append((text, failed))
+    head = "Agrees: " if not failed else f"DOES NOT HOLD ({', '.join(failed)}): "
+    return head + text
+
+
 def fig(name: str) -> str:
     return f"![{name}]({name})"
 
@@ -54,6 +71,7 @@ def section_track(out: list[str]) -> None:
 
     out.append("## 1. Track receptance (exact periodic-structure model)\n")
     rows = []
+    pp_equal, anchors = True, True
     for name in ("soft", "medium", "stiff"):
         case = load_case(CASES / f"class87-{name}.toml")
         track = PeriodicTrack(case.rail, case.supports)
@@ -62,6 +80,10 @@ def section_track(out: list[str]) -> None:
         f_eb = simply_supported_frequency(case.rail, case.supports.spacing, theory="euler-bernoulli")
         w = 2 * np.pi * np.array([100.0, 500.0, 1000.0])
         mid = np.abs(track.receptance(w, 0.3, 0.3))
+        pp_equal &= abs(f_pp - f_ss) <= 0.005 * f_ss
+        if name == "soft":   # within a factor 1.5 of the reference anchors
+            anchors = bool(np.all(np.abs(np.log(mid / np.array([1e-8, 2.3e-9, 9e-10])))
+                                  <= np.log(1.5)))
         rows.append(f"| {name} | {f_pp:.1f} | {f_ss:.1f} | {f_eb:.1f} | "
                     f"{mid[0]:.2e} | {mid[1]:.2e} | {mid[2]:.2e} |")
     out.append("| pad | pinned-pinned from Floquet multiplier -1 (Hz) | simply supported "
@@ -69,11 +91,12 @@ def section_track(out: list[str]) -> None:
                "(m/N) | 500 Hz | 1 kHz |")
     out.append("|---|---|---|---|---|---|---|")
     out.extend(rows)
-    out.append("\nAgrees: the undamped Floquet pinned-pinned frequency equals the closed-form "
-               "simply supported Timoshenko span frequency (memo: ~1050 Hz) for every pad; the "
-               "soft-pad mid-span receptance is close to the reference anchors 1e-8, 2.3e-9 and "
-               "9e-10 m/N. The Euler-Bernoulli value (1422 Hz) shows why a Timoshenko rail is "
-               "needed.\n")
+    out.append("\n" + verdict(
+        "the undamped Floquet pinned-pinned frequency equals the closed-form simply supported "
+        "Timoshenko span frequency (memo: ~1050 Hz) to 0.5 % for every pad; the soft-pad "
+        "mid-span receptance is within a factor 1.5 of the reference anchors 1e-8, 2.3e-9 and "
+        "9e-10 m/N. The Euler-Bernoulli value (1422 Hz) shows why a Timoshenko rail is "
+        "needed.\n", pinned_pinned_equals_span=pp_equal, soft_receptance_anchors=anchors))
     for at in ("0.3", "0"):
         png = f"receptance-soft-at-{at}.png"
         run_cli("receptance", CASES / "class87-soft.toml", "--at", at, "--fmin", "20",
@@ -89,6 +112,7 @@ def section_forces(out: list[str]) -> None:
     from evolve.interaction import active_forces, spectral_peaks
 
     out.append("## 2. Active contact forces with four wheels (memo Figs 2-3)\n")
+    counts = {}
     for name in ("soft", "stiff"):
         case = load_case(CASES / f"class87-{name}.toml")
         fs = active_forces(case)
@@ -96,6 +120,7 @@ def section_forces(out: list[str]) -> None:
         run_cli("forces", CASES / f"class87-{name}.toml", "--plot", REPORT / png)
         n1 = [len(spectral_peaks(fs.frequency, fs.transfer[p, 0], 500, 1200)) for p in range(4)]
         n2 = [len(spectral_peaks(fs.frequency, fs.transfer[p, 1], 500, 1200)) for p in range(4)]
+        counts[name] = (n1, n2)
         i_mid = list(fs.labels).index("mid-span")
         f_single = fs.frequency[np.argmax(np.abs(fs.single_wheel[i_mid]))]
         db = 20 * np.log10(np.abs(fs.transfer))
@@ -108,12 +133,15 @@ def section_forces(out: list[str]) -> None:
                    f"position. Single wheel at mid-span peaks at {f_single:.0f} Hz{memo}. "
                    f"Wheel 1 vs wheel 2 at the same instant differ by "
                    f"{', '.join(f'{v:.1f}' for v in rms12)} dB rms per position.*\n")
-    out.append("Agrees: with the soft pad the reflections between the wheels give several "
-               "force peaks in 500-1200 Hz and wheel 2, which receives reflections from both "
-               "sides, has more of them than wheel 1 (memo section 2.2). With the stiff pad the "
-               "track damping removes the reflections: wheels 1 and 2 at the same place in the "
-               "span agree to within about 0.5 dB rms (tested); at the same instant they sit "
-               "at different places in the bay, which is what the rms numbers above measure.\n")
+    n1, n2 = counts["soft"]
+    out.append(verdict(
+        "with the soft pad the reflections between the wheels give several force peaks in "
+        "500-1200 Hz (at least 2 per position for wheel 1) and wheel 2, which receives "
+        "reflections from both sides, has more of them than wheel 1 (memo section 2.2). With "
+        "the stiff pad the track damping removes the reflections: wheels 1 and 2 at the same "
+        "place in the span agree to within about 0.5 dB rms (tested); at the same instant they "
+        "sit at different places in the bay, which is what the rms numbers above measure.\n",
+        soft_several_peaks=min(n1) >= 2, soft_wheel2_more=sum(n2) > sum(n1)))
 
 
 # -- 3. wear of one passage (memo Figs 6-8) and the variant table -------------------------
@@ -176,7 +204,8 @@ def section_sinusoid(out: list[str]) -> None:
                     f"{patch * 1e3:.1f} mm outweighs the force effect, which the memo's figures "
                     "do not show."
                   if never else "Every case grows at some phase.") + "\n")
-    subprocess.run([sys.executable, str(ROOT / "tools" / "variant_table.py")], check=True,
+    subprocess.run([sys.executable, str(ROOT / "tools" / "variant_table.py"),
+                    "-o", str(REPORT / "variant_table.md")], check=True,
                    cwd=ROOT, stdout=subprocess.DEVNULL)
     lam, fd, phase = np.meshgrid([0.025, 0.040, 0.060], [25e3, 40e3],
                                  np.deg2rad(np.arange(0, 181, 5)), indexing="ij")
@@ -210,6 +239,8 @@ def section_linear(out: list[str]) -> None:
         for kmh in (120, 180):
             case = load_case(CASES / f"class87-{name}.toml", [f"operation.speed_kmh={kmh}"])
             res = compute_linear_growth(case)
+            if (name, kmh) == ("soft", 120):
+                soft120 = res
             paths = plot_linear(res, REPORT, wheels=(0, 1) if kmh == 120 else ())
             figs.append((name, kmh, paths))
             cells = []
@@ -230,10 +261,24 @@ def section_linear(out: list[str]) -> None:
                "wheel-1 positions at 120 km/h, and the wheel-summed growth per vehicle passage vs "
                "wavelength at 120 and 180 km/h, soft / medium / stiff pad (`evolve linear "
                "--plot` also draws wheels 3-4).*\n")
-    out.append("Agrees: with the soft pad G has several peaks in 600-1200 Hz, more for wheel 2 "
-               "than wheel 1 (tested), each at a force peak whose phase lag is 100-165 deg "
-               "(tested); the force peaks below 600 Hz, at lags near 90 deg or less, give "
-               "little growth. " + (
+    from scipy.signal import find_peaks
+
+    def peaks(p, w):
+        idx = find_peaks(soft120.growth[p, w])[0]
+        return [i for i in idx if 600 <= soft120.frequency[i] <= 1200
+                and soft120.growth[p, w, i] > 0]
+
+    n_w1 = sum(len(peaks(p, 0)) for p in range(4))
+    n_w2 = sum(len(peaks(p, 1)) for p in range(4))
+    lags = [soft120.phase_lag_deg[p, w, i] for p in range(4) for w in range(4)
+            for i in peaks(p, w)]
+    out.append(verdict(
+        "with the soft pad G has several peaks in 600-1200 Hz, more for wheel 2 than wheel 1 "
+        f"({n_w2} against {n_w1} over the four positions), each at a force peak whose phase "
+        f"lag is 100-165 deg ({min(lags):.0f}-{max(lags):.0f} deg); the force peaks below "
+        "600 Hz, at lags near 90 deg or less, give little growth. ",
+        soft_several_peaks=n_w1 >= 4, soft_wheel2_more=n_w2 > n_w1,
+        lags_100_165=bool(lags) and 100 <= min(lags) and max(lags) <= 165) + (
                f"The stiff pad's largest single-wheel G ({peak[('stiff', 120)] * 1e6:.1f}e-6 at "
                f"120 km/h) exceeds the soft pad's ({peak[('soft', 120)] * 1e6:.1f}e-6), as the "
                "memo finds (stiffer pads form corrugation faster). " if stiff_wins else
@@ -265,7 +310,7 @@ def section_timedomain(out: list[str]) -> None:
     f = np.arange(50.0, 3000.1, 2.0)
     w = 2 * np.pi * f
     figure, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
-    notes = []
+    notes, worst = [], 0.0
     for name, ls in (("soft", "-"), ("stiff", "--")):
         case = load_case(CASES / f"class87-{name}.toml", ['supports.damping_law="viscous"'])
         model, track = track_model(case), PeriodicTrack(case.rail, case.supports)
@@ -278,6 +323,7 @@ def section_timedomain(out: list[str]) -> None:
                 keep &= np.abs(f - f0) > 0.02 * f0
             db = 20 * np.log10(np.abs(a) / np.abs(b))
             notes.append(f"{name} pad at {label}: max {np.max(np.abs(db[keep])):.2f} dB")
+            worst = max(worst, float(np.max(np.abs(db[keep]))))
             ax = axes[0 if where == 0 else 1]
             ax.semilogy(f, np.abs(b), "k" + ls, lw=1, label=f"{name}, periodic (exact)")
             ax.semilogy(f, np.abs(a), ls, lw=2, alpha=0.6, label=f"{name}, time-domain model")
@@ -291,7 +337,10 @@ def section_timedomain(out: list[str]) -> None:
                "to 7.5 kHz, static residual flexibility, damped end zones) beside the exact "
                "infinite periodic track, both with the viscous damping law. Largest difference "
                "from 50 Hz to 3 kHz outside +-2 % bands around anti-resonances: "
-               + "; ".join(notes) + " (the tests require < 1 dB).* The contact forces of the "
+               + "; ".join(notes) + " (the tests require < 1 dB).* "
+               + verdict("the modal model is within 1 dB of the exact periodic track. ",
+                         receptance_within_1dB=worst < 1.0)
+               + "The contact forces of the "
                "time-stepped model with fixed wheels match the frequency-domain active forces "
                "within 5 % and 5 deg from 100 Hz to 2 kHz (tests); the time step, mode cut-off "
                "and model length were chosen from the study in "
@@ -414,7 +463,13 @@ def section_evolution(out: list[str]) -> None:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="skip the evolution run")
+    ap.add_argument("--output", default=None, metavar="DIR",
+                    help="folder of the report (default tools/report)")
     args = ap.parse_args(argv)
+    global REPORT
+    if args.output:
+        REPORT = Path(args.output)
+    VERDICTS.clear()
     REPORT.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     out = ["# evolve validation report\n",
@@ -431,7 +486,11 @@ def main(argv=None) -> int:
     out.append(f"\n_Report generated in {time.perf_counter() - t0:.0f} s._\n")
     (REPORT / "README.md").write_text("\n".join(out))
     print(f"wrote {REPORT / 'README.md'}")
-    return 0
+    failed = [(text, names) for text, names in VERDICTS if names]
+    for text, names in failed:
+        print(f"validate: verdict does not hold ({', '.join(names)}): {text[:80]}...",
+              file=sys.stderr)
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":
