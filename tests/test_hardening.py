@@ -423,6 +423,33 @@ def test_bad_grid_value_is_named_once(tmp_path, capsys):
             "grid.supports.pad_stiffness = 1e+300")
 
 
+# -- non-converged contact solves are counted ---------------------------------------------
+def test_non_converged_newton_contact_solves_are_counted(monkeypatch):
+    import numpy as np
+
+    from evolve.timedomain import integrate
+
+    d, A = np.array([1e-4, 2e-4]), np.diag([1e-9, 1e-9])
+    chz, delta = np.full(2, 1e11), np.zeros(2)
+    fails = np.zeros(2, dtype=np.int64)
+    F = np.zeros(2)
+    integrate._solve_contact.py_func(d, A, chz, F, delta, 2, fails)
+    assert fails.tolist() == [0, 0] and np.all(F > 0)
+    monkeypatch.setattr(integrate, "MAX_NEWTON", 1)   # one iteration cannot converge
+    F[:] = 0.0
+    delta[:] = 0.0
+    integrate._solve_contact.py_func(d, A, chz, F, delta, 2, fails)
+    assert np.all(fails >= 1)
+
+
+def test_run_file_summary_has_the_unconverged_count(small_run):
+    import h5py
+
+    with h5py.File(small_run, "r") as f:
+        ds = f["summary/contact_unconverged"]
+        assert ds.shape == (4, 4) and not ds[...].any()
+
+
 @pytest.mark.parametrize("override,key", [
     ("evolution.snapshot_interval=1", "evolution.snapshot_interval"),
 ])
@@ -432,3 +459,19 @@ def test_run_file_that_would_not_fit_in_memory_is_refused(tmp_path, capsys, over
                      "--passes", str(10 ** 8), "--set", override], key, "memory")
     assert list(tmp_path.iterdir()) == [tmp_path / ".x.h5.lock"] or not any(
         p.suffix == ".h5" for p in tmp_path.iterdir())
+
+
+def test_run_file_without_the_newer_unconverged_column_still_resumes(small_run, tmp_path):
+    import shutil
+
+    import h5py
+
+    from evolve.evolution.runfile import open_run
+
+    run = tmp_path / "old.h5"
+    shutil.copy(small_run, run)
+    with h5py.File(run, "r+") as f:
+        del f["summary/contact_unconverged"]
+    assert main(["info", str(run)]) == 0
+    assert main(["resume", str(run), "--passes", "2", "--quiet"]) == 0
+    assert open_run(run).passages_done == 6

@@ -116,7 +116,8 @@ def run(args) -> int:
     for i in range(res.n_wheels):
         X, F = res.path(i)
         print(f"  wheel {i + 1}: force {F.min() / 1e3:.1f}..{F.max() / 1e3:.1f} kN "
-              f"(mean {F.mean() / 1e3:.2f} kN), contact lost in {int(res.loss_steps[i])} steps")
+              f"(mean {F.mean() / 1e3:.2f} kN), contact lost in {int(res.loss_steps[i])} steps, "
+              f"{int(res.newton_failures[i])} non-converged contact solves")
     print(f"written {out}")
     return 0
 

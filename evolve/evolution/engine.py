@@ -63,6 +63,8 @@ class PassageSummary:
     contact_loss: np.ndarray  #: steps with F <= 0
     full_slip: np.ndarray     #: steps with Q >= mu F (transient full sliding)
     non_hertzian: np.ndarray  #: steps with 1/R <= 0 or a patch too long for the profile
+    #: time steps whose Newton contact solve did not converge (time domain; None: none)
+    contact_unconverged: np.ndarray | None = None
 
 
 def patch_mean_profile(profile: np.ndarray, grid: Grid, half_length: float,

@@ -10,7 +10,8 @@ Layout (``kind = "evolution"``; every dataset has ``units`` and ``description``)
     /state/profile    current profile r (m, positive downwards) after passages_done
     /summary/...      one row per passage: passage, traffic_index, speed, traction,
                       peak_force, mean_force (N), mean_wear (m) per wheel, contact_loss,
-                      full_slip, non_hertzian (steps) per wheel, wall_time (s),
+                      full_slip, non_hertzian (steps), contact_unconverged (time steps)
+                      per wheel, wall_time (s),
                       shape_increment (m)
     /snapshots/...    passage, profile (m) every snapshot_interval passages (and 0),
                       narrow-band psd (m^3 vs wavenumber 1/m), band_level (dB re 1 um vs
@@ -65,6 +66,8 @@ _PER_WHEEL = {  # name: (dtype, units, description)
     "contact_loss": ("i8", "1", "path steps with loss of contact (F <= 0) per wheel"),
     "full_slip": ("i8", "1", "path steps with full sliding (Q >= mu F) per wheel"),
     "non_hertzian": ("i8", "1", "path steps with non-Hertzian curvature per wheel"),
+    "contact_unconverged": ("i8", "1", "time steps whose Newton contact solve did not "
+                                       "converge, per wheel (time domain; 0 quasi-static)"),
 }
 _PER_PASSAGE = {
     "passage": ("i8", "1", "passage number (1-based) after which the row applies"),
@@ -97,7 +100,8 @@ def _attach_scales(f) -> None:
     ``h5py`` copies between files keep the dimension-list attributes as references into
     the old file; they are removed first and the scales attached anew.
     """
-    for name in _SCALES:
+    present = {name: axes for name, axes in _SCALES.items() if name in f}  # older files
+    for name in present:
         ds = f[name]
         for attr in ("DIMENSION_LIST", "REFERENCE_LIST"):
             if attr in ds.attrs:
@@ -105,7 +109,7 @@ def _attach_scales(f) -> None:
     for scale in {sc for axes in _SCALES.values() for sc in axes}:
         if "REFERENCE_LIST" in f[scale].attrs:
             del f[scale].attrs["REFERENCE_LIST"]
-    for name, axes in _SCALES.items():
+    for name, axes in present.items():
         for axis, scale in enumerate(axes):
             f[name].dims[axis].attach_scale(f[scale])
 
@@ -430,8 +434,12 @@ def write_checkpoint(path: str | os.PathLike, *, passages_done: int, profile: np
                 }
                 for name, values in cols.items():
                     _append(sm[name], np.asarray(values, dtype=sm[name].dtype))
+                n_w = sm["mean_wear"].shape[1]
                 for name in _PER_WHEEL:
-                    _append(sm[name], np.stack([np.asarray(getattr(r.summary, name))
+                    if name not in sm:   # a column newer than the file (e.g. contact_unconverged)
+                        continue
+                    _append(sm[name], np.stack([np.zeros(n_w) if getattr(r.summary, name) is None
+                                                else np.asarray(getattr(r.summary, name))
                                                 for r in recs]).astype(sm[name].dtype))
             if pending.snapshots:
                 sn = dst["snapshots"]

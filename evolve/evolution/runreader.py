@@ -117,6 +117,10 @@ def _layout(n_w: int):
     return out
 
 
+#: datasets added to the layout after format 1 was first written: checked when present
+OPTIONAL = frozenset({"summary/contact_unconverged"})
+
+
 def _verify_datasets(f, p: Path, names) -> None:
     """Read every dataset of the layout in row blocks: HDF5 checks the Fletcher-32 sums."""
     for name in names:
@@ -193,6 +197,8 @@ def _read(f, p, verify, load_case, check_version, version, fmt_version, kind, sh
     sizes: dict[str, int] = {"w": n_w}
     for name, dims in layout.items():
         obj = f.get(name)
+        if obj is None and name in OPTIONAL:
+            continue
         if not isinstance(obj, h5py.Dataset):
             raise InputError(f"{p}: corrupt run file: dataset {name} missing")
         if obj.ndim != len(dims):
@@ -208,7 +214,7 @@ def _read(f, p, verify, load_case, check_version, version, fmt_version, kind, sh
         raise InputError(f"{p}: corrupt run file: {sizes['r']} summary rows for "
                          f"passages_done = {done}")
     if verify:
-        _verify_datasets(f, p, layout)
+        _verify_datasets(f, p, [n for n in layout if n in f])
     rows = f["summary/passage"][...]
     if rows.size and not np.array_equal(rows, np.arange(1, done + 1)):
         raise InputError(f"{p}: corrupt run file: summary/passage is not 1..{done}")

@@ -123,4 +123,5 @@ class TimeDomainEngine(PassageEngine):
             c = w.counts
             loss[i], slide[i] = c.contact_loss, c.full_sliding
             nonh[i] = c.negative_curvature + c.long_patch
-        return total, PassageSummary(peak, mean_f, mean_w, loss, slide, nonh)
+        return total, PassageSummary(peak, mean_f, mean_w, loss, slide, nonh,
+                                     res.newton_failures)

@@ -20,6 +20,15 @@ The residual flexibility between different wheels (truncated rail modes, >= 3 m 
 neglected; :mod:`.checks` verifies it is small.
 
 Mode shapes come from :class:`.model.ModalGrid` by 4-point (cubic Lagrange) interpolation.
+
+``fastmath=True`` (the interpolation and the time loop, not the contact solve): it lets
+LLVM reassociate the sums over modes, which then vectorise (the inner loops of pass 1 and
+2 are such sums over hundreds of modes); the results differ from strict IEEE order by
+round-off only, and are still bit-identical between runs on one machine, which the
+resume guarantee needs. Its other assumptions (no NaN or infinity) are safe here because
+the caller checks every output for finiteness after the loop (a non-finite value is a
+NumericsError), and the contact solve, whose convergence tests must see exact
+comparisons, is compiled without it.
 """
 
 from __future__ import annotations
@@ -49,10 +58,16 @@ def _lagrange4(x, x0, h, n):
 MAX_CONTACT_SWEEPS = 60
 
 
+#: Newton iterations of one wheel's contact solve before it counts as not converged
+MAX_NEWTON = 100
+
+
 @nb.njit(cache=True)
-def _solve_contact(d, A, chz, F, delta, nw):
+def _solve_contact(d, A, chz, F, delta, nw, newton_fail):
     """Solve ``F_i = chz_i max(d_i - sum_j A_ij F_j, 0)^1.5`` in place; returns sweeps used
-    (``MAX_CONTACT_SWEEPS`` when it did not converge)."""
+    (``MAX_CONTACT_SWEEPS`` when it did not converge). ``newton_fail[i]`` counts the
+    Newton solves of wheel i that used all ``MAX_NEWTON`` iterations (the last iterate
+    is kept)."""
     for sweep in range(1, MAX_CONTACT_SWEEPS):
         change = 0.0
         scale = 0.0
@@ -70,7 +85,8 @@ def _solve_contact(d, A, chz, F, delta, nw):
                 x = delta[i]
                 if not x > 0.0 or x > dp:
                     x = dp
-                for it in range(100):
+                converged = False
+                for it in range(MAX_NEWTON):
                     sq = np.sqrt(x)
                     hv = x + a * c * x * sq - dp
                     dx = hv / (1.0 + 1.5 * a * c * sq)
@@ -79,8 +95,11 @@ def _solve_contact(d, A, chz, F, delta, nw):
                         xn = 0.5 * x
                     if abs(xn - x) <= 1e-15 + 1e-13 * xn:
                         x = xn
+                        converged = True
                         break
                     x = xn
+                if not converged:
+                    newton_fail[i] += 1
                 delta[i] = x
                 fi = c * x * np.sqrt(x)
             change = max(change, abs(fi - F[i]))
@@ -96,7 +115,7 @@ def run(E_re, E_im, G1_re, G1_im, H_re, H_im,
         grid_re, grid_im, grid_res, grid_x0, grid_h,
         wheel_x0, speed, dt, n_steps, rough, mass, load, chz,
         eta_re, eta_im, u_w, v_w, force,
-        out_force, out_uw, out_ur, out_delta, loss_steps):
+        out_force, out_uw, out_ur, out_delta, loss_steps, newton_fail):
     """Integrate steps 1..*n_steps*; the state arrays are updated in place.
 
     The modal state carried is the *predictor* ``eta^_{k+1} = E eta_k + Gamma0 g_k`` (the
@@ -108,7 +127,8 @@ def run(E_re, E_im, G1_re, G1_im, H_re, H_im,
     coordinate, m); ``rough[i, k]`` is the (filtered) roughness under it at step k (m).
     Outputs at steps 1..n_steps (column 0 is the caller's): contact force (N), wheel and
     rail displacement at the contact (m), compression (m); ``loss_steps[i]`` counts steps
-    with ``F_i = 0``. Returns the largest number of Gauss-Seidel sweeps of the contact solve.
+    with ``F_i = 0``, ``newton_fail[i]`` the non-converged Newton solves of wheel i.
+    Returns the largest number of Gauss-Seidel sweeps of the contact solve.
     """
     nm = E_re.size
     nw = wheel_x0.size
@@ -161,7 +181,7 @@ def run(E_re, E_im, G1_re, G1_im, H_re, H_im,
             d[i] = uw_pred - upred[i] - rough[i, k + 1]
             A[i, i] += a_w
             fnew[i] = force[i]
-        sw = _solve_contact(d, A, chz, fnew, delta, nw)
+        sw = _solve_contact(d, A, chz, fnew, delta, nw, newton_fail)
         if sw > max_sweeps:
             max_sweeps = sw
         # pass 2: generalised force of the new forces; propagate the predictor one step

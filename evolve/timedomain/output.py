@@ -50,6 +50,9 @@ def write_passage_h5(result, case, model, path) -> None:
         dataset(f, "roughness", result.roughness, "m",
                 "filtered roughness r_f under the wheel, positive down", dims=two)
         dataset(f, "loss_steps", result.loss_steps, "1", "time steps with contact lost", dims=(w,))
+        if result.newton_failures is not None:
+            dataset(f, "contact_unconverged", result.newton_failures, "1",
+                    "time steps whose Newton contact solve did not converge", dims=(w,))
         dataset(f, "static_load", result.static_load, "N", "static wheel load", dims=(w,))
         dataset(f, "patch_half_length", result.patch_half_length, "m",
                 "contact filter half length a (0: point contact)", dims=(w,))

@@ -146,6 +146,7 @@ class PassageResult:
     moving: bool
     damping_law: str = DAMPING_LAW
     contact_filter: str = "patch"
+    newton_failures: np.ndarray | None = None   #: non-converged Newton contact solves per wheel
 
     @property
     def n_wheels(self) -> int:
@@ -360,6 +361,7 @@ def _integrate(case: Case, model: TrackModel, x_local: np.ndarray, speed: float,
     n1 = n_steps + 1
     F, UW, UR, D = (np.empty((nw, n1)) for _ in range(4))
     loss = np.zeros(nw, dtype=np.int64)
+    newton_fail = np.zeros(nw, dtype=np.int64)
     ur0 = np.real((phi0 * model.weights) @ eta) + res0 * force     # step 0 outputs
     F[:, 0], UW[:, 0], UR[:, 0] = force, uw, ur0
     D[:, 0] = uw - ur0 - r[:, 0]
@@ -373,11 +375,11 @@ def _integrate(case: Case, model: TrackModel, x_local: np.ndarray, speed: float,
         H.imag.copy(), grid.values_re, grid.values_im, grid.residual, grid.x0, grid.h,
         np.ascontiguousarray(x_local, dtype=float), float(speed), float(dt), int(n_steps),
         np.ascontiguousarray(r), mass, load, chz, eta_re, eta_im, uw.astype(float), vw,
-        force.astype(float), F, UW, UR, D, loss)
+        force.astype(float), F, UW, UR, D, loss, newton_fail)
     if sweeps >= MAX_CONTACT_SWEEPS:
         raise checks.NumericsError("timedomain: the coupled contact forces did not converge "
                                    "in a step (timedomain.time_step too large for the contact)")
     if not (np.all(np.isfinite(F)) and np.all(np.isfinite(UW))):
         raise checks.NumericsError("timedomain: the time integration produced non-finite values")
     return dict(force=F, wheel_displacement=UW, rail_displacement=UR, compression=D,
-                loss_steps=loss)
+                loss_steps=loss, newton_failures=newton_fail)
