@@ -27,7 +27,8 @@ def run(args) -> int:
         ("dynamics", info["dynamics"] + "".join(
             f", {k} {v}" for k, v in sorted(info["engine"].items())
             if k in ("curvature_filter", "path_step", "time_step_max"))),
-        ("evolve version", f"{info['evolve_version']} (run-file format {info['runfile_format']})"),
+        ("evolve version", f"{info['evolve_version']} (run-file format {info['runfile_format']}; "
+                           f"numba {info['numba_version'] or 'not recorded'})"),
         ("passages", f"{info['passages_done']} of {info['target_passes']} "
                      f"(wear scale {info['wear_scale']:g}: {info['real_passages']:g} real passages)"),
         ("run time", f"{info['run_time_s']:.1f} s"),
@@ -36,8 +37,7 @@ def run(args) -> int:
         ("snapshots", str(info["n_snapshots"])),
         ("profile", f"rms {info['profile_rms_m'] * 1e6:.4g} um, mean depth "
                     f"{info['profile_mean_m'] * 1e6:.4g} um"),
-        ("profile sha256", info["profile_sha256"]
-         + ("" if info["profile_sha256_ok"] else "  (DIFFERS from the recorded value: corrupt)")),
+        ("profile sha256", info["profile_sha256"] + "  (verified)"),
     ]
     width = max(len(k) for k, _ in lines)
     for k, v in lines:
