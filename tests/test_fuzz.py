@@ -166,10 +166,11 @@ with h5py.File(good, "r") as f:
     datasets = []
     f.visititems(lambda n, o: datasets.append(n) if isinstance(o, h5py.Dataset) else None)
     attrs = list(f.attrs)
-from evolve.evolution.runreader import ROOT_ATTRS
+from evolve.evolution.runreader import OPTIONAL, ROOT_ATTRS
 
 required_attrs = [a for a in attrs if a in ROOT_ATTRS]
-layout_sets = [d for d in datasets if d.split("/")[0] in ("grid", "state", "summary", "snapshots", "growth", "traffic")]
+layout_sets = [d for d in datasets if d.split("/")[0] in ("grid", "state", "summary", "snapshots", "growth", "traffic")
+               and d not in OPTIONAL]
 bad_values = ["eight", -5, 10 ** 12, 2.5, float("nan"), -1.0, b"\xff", ""]
 
 
