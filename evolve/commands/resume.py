@@ -23,12 +23,14 @@ def run(args) -> int:
     from ..case import load_case
     from ..evolution.api import resume_evolution
     from ..evolution.signals import StopOnSignal
+    from ..io.atomic import check_replaceable, resolved
 
     n = check_passes(args.passes)
     if args.overrides and not args.case:
         raise InputError("--set: only with --case (the run file records its own case)")
     if not Path(args.runfile).is_file():
         raise InputError(f"{args.runfile}: file not found")
+    check_replaceable(resolved(args.runfile))   # before a passage is computed
     case = load_case(args.case, overrides=args.overrides) if args.case else None
     with StopOnSignal() as stop:
         result = resume_evolution(args.runfile, passes=n, case=case,

@@ -25,9 +25,16 @@ def add_run_options(parser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress output")
 
 
-def check_passes(n) -> int | None:
+def check_passes(n, done: int = 0) -> int | None:
+    """*n* passages (``--passes``) checked against the range of ``evolution.passes``, with
+    *done* passages already in the run file."""
+    from ..case import MAX_PASSES
+
     if n is not None and n < 1:
         raise InputError(f"--passes: must be >= 1 (got {n})")
+    if n is not None and n + done > MAX_PASSES:
+        raise InputError(f"--passes: at most {MAX_PASSES - done} more passages (got {n}; "
+                         f"a run holds at most {MAX_PASSES})")
     return n
 
 
@@ -47,11 +54,14 @@ def report(result, path, quiet: bool) -> int:
 def run(args) -> int:
     from ..evolution.api import run_evolution
     from ..evolution.signals import StopOnSignal
+    from ..io.atomic import check_replaceable, resolved
 
     case = case_from_args(args)
     out = check_output_path(args.output, "-o")
     if out.exists() and not args.force:
         raise InputError(f"-o {out}: file exists (use --force to overwrite)")
+    check_replaceable(resolved(out), "-o")   # before the (long) model build
+    check_replaceable(resolved(out), "-o")   # before the (long) model build
     n = check_passes(args.passes) or case.evolution.passes
     with StopOnSignal() as stop:
         result = run_evolution(case, out, passes=n, force=args.force,

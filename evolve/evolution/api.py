@@ -18,10 +18,11 @@ def start_run(case: Case, path, *, passes: int | None = None, force: bool = Fals
     """
     from .engine import build_engine
     from .initial import evolution_grid, initial_profile
-    from .runfile import create_run_file
+    from .runfile import check_run_size, create_run_file
 
     n = passes or case.evolution.passes
     grid = evolution_grid(case)
+    check_run_size(case, grid.n_cells, n)
     profile = initial_profile(case, grid)
     engine = build_engine(case, grid)
     engine.validate()  # before the run file is (re)written
@@ -75,7 +76,15 @@ def plan_resume(path, *, passes: int | None = None, case: Case | None = None):
                          f"{case.source or case.name} ({case.fingerprint()[:12]}...)")
     if passes is not None and passes < 1:
         raise InputError(f"passes: must be >= 1 (got {passes})")
+    from ..case import MAX_PASSES
+    from .runfile import check_run_size
+
+    if passes is not None and passes + state.passages_done > MAX_PASSES:
+        raise InputError(f"passes: at most {MAX_PASSES - state.passages_done} more passages "
+                         f"(got {passes}; a run holds at most {MAX_PASSES})")
     target = state.passages_done + passes if passes else state.target_passes
+    if target > state.passages_done:
+        check_run_size(state.case, state.grid.n_cells, target)
     return state, target
 
 

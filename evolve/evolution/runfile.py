@@ -5,7 +5,7 @@ Layout (``kind = "evolution"``; every dataset has ``units``, ``long_name`` and
 
     /                 case attributes (evolve.io.h5.write_case_attrs), runfile_format,
                       dynamics, engine, wear_scale, seed, passages_done, target_passes,
-                      run_time (s), profile_sha256, created, numpy/h5py/python versions
+                      run_time (s), profile_sha256, created, numpy/h5py/python/numba versions
     /x, /wheel,       root dimension scales: cell centres (m), wheel number (1 leads),
     /band_centre      1/3-octave centre wavelengths (m)
     /grid/x           cell centres (m)
@@ -15,7 +15,8 @@ Layout (``kind = "evolution"``; every dataset has ``units``, ``long_name`` and
     /summary/...      one row per passage [passage] or [passage, wheel]: passage (scale),
                       traffic_index, speed, traction,
                       peak_force, mean_force (N), mean_wear (m) per wheel, contact_loss,
-                      full_slip, non_hertzian (steps) per wheel, wall_time (s),
+                      full_slip, non_hertzian (steps), contact_unconverged (time steps)
+                      per wheel, wall_time (s),
                       shape_increment (m)
     /snapshots/...    passage (scale), profile (m) [passage, x] every snapshot_interval
                       passages (and 0), narrow-band psd (m^3) [passage, wavenumber (scale,
@@ -54,6 +55,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import errno
 import fcntl
 import hashlib
 import json
@@ -67,9 +69,9 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__, roughness
-from ..case import Case, case_from_text
+from ..case import Case
 from ..errors import InputError
-from ..io.h5 import write_case_attrs
+from ..io.h5 import memory_h5, write_case_attrs
 from .engine import PassageSummary
 from .initial import Grid, evolution_grid
 from .traffic import TrafficCondition
@@ -88,6 +90,8 @@ _PER_WHEEL = {  # name: (dtype, units, description)
     "contact_loss": ("i8", "1", "path steps with loss of contact (F <= 0) per wheel"),
     "full_slip": ("i8", "1", "path steps with full sliding (Q >= mu F) per wheel"),
     "non_hertzian": ("i8", "1", "path steps with non-Hertzian curvature per wheel"),
+    "contact_unconverged": ("i8", "1", "time steps whose Newton contact solve did not "
+                                       "converge, per wheel (time domain; 0 quasi-static)"),
 }
 _PER_PASSAGE = {
     "passage": ("i8", "1", "passage number (1-based) after which the row applies"),
@@ -233,11 +237,15 @@ def run_lock(path: str | os.PathLike):
     """Exclusive advisory lock of a run file for one writing process.
 
     Held by ``run`` and ``resume`` while they write *path* (lock file ``.NAME.lock`` beside
-    it, kept). A second writer gets an InputError instead of interleaving checkpoints.
+    the file *path* resolves to, kept, so that a symbolic link and its target share one
+    lock; a file with several hard links is refused). A second writer gets an InputError instead of interleaving checkpoints.
     Under the lock, temporary files left by a killed checkpoint are removed.
     """
+    from ..io.atomic import resolved
+
     p = Path(path)
-    lock = p.with_name(f".{p.name}.lock")
+    real = resolved(p)   # one lock per file, whatever name (symbolic link) it is reached by
+    lock = real.with_name(f".{real.name}.lock")
     try:
         fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
     except OSError as exc:
@@ -247,8 +255,15 @@ def run_lock(path: str | os.PathLike):
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             raise InputError(f"{p}: in use by another evolve process (lock {lock})") from None
-        for tmp in stale_temporaries(p):
+        for tmp in stale_temporaries(real):   # first: a killed checkpoint's link among them
             tmp.unlink(missing_ok=True)
+        try:
+            links = os.stat(real).st_nlink
+        except FileNotFoundError:
+            links = 1
+        if links > 1:
+            raise InputError(f"{p}: has {links} hard links; a checkpoint replaces the file, "
+                             "which would separate them (copy the file instead)")
         yield
     finally:
         os.close(fd)  # releases the lock
@@ -266,6 +281,25 @@ def _spectra(profile: np.ndarray, grid: Grid, centres: np.ndarray):
     return spec, bands
 
 
+def check_run_size(case: Case, n_cells: int, target_passes: int) -> None:
+    """Refuse (InputError) a run whose file at *target_passes*, which each checkpoint holds
+    in memory once (:func:`evolve.io.h5.memory_h5`), or whose snapshots pending between two
+    checkpoints, would not fit in memory: snapshots x cells (profile and spectrum) plus one
+    summary row per passage and wheel."""
+    from ..resources import check_memory
+
+    e = case.evolution
+    n_snap = target_passes // e.snapshot_interval + 1
+    row = 8 * (len(_PER_PASSAGE) + len(_PER_WHEEL) * case.vehicle.n_wheels)
+    file_bytes = 2 * (n_snap * n_cells * 8 * 1.5 + target_passes * row)   # image + copy
+    check_memory(file_bytes, "evolution.snapshot_interval",
+                 f"a run file of {n_snap:.3g} snapshots of {n_cells} cells and "
+                 f"{target_passes:.3g} passages")
+    pending = min(e.checkpoint_interval, target_passes) // e.snapshot_interval + 1
+    check_memory(pending * n_cells * 8.0, "evolution.checkpoint_interval",
+                 f"{pending:.3g} snapshots of {n_cells} cells kept between checkpoints")
+
+
 def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
                     engine_attrs: dict, target_passes: int, force: bool = False) -> None:
     """Write a new run file at passage 0 with the initial *profile* as snapshot 0.
@@ -274,12 +308,16 @@ def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
     """
     import h5py
 
+    from ..io.atomic import check_replaceable, resolved
+
     p = Path(path)
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
-        raise InputError(f"-o {p}: folder {parent} does not exist")
+        raise InputError(f"{p}: folder {parent} does not exist")
     if p.exists() and not force:
-        raise InputError(f"-o {p}: file exists (use --force to overwrite)")
+        raise InputError(f"{p}: file exists (use --force to overwrite)")
+    p = resolved(p)
+    check_replaceable(p)
     grid = evolution_grid(case)
     profile = np.ascontiguousarray(profile, dtype=float)
     if profile.shape != (grid.n_cells,):
@@ -289,7 +327,7 @@ def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
     spec, bands = _spectra(profile, grid, centres)
     tmp = _temp_beside(p)
     try:
-        with h5py.File(tmp, "w") as f:
+        with memory_h5(tmp, p) as f:   # HDF5 never writes to disk (see memory_h5)
             write_case_attrs(f, case, KIND)
             e = case.evolution
             f.attrs.update({
@@ -304,6 +342,7 @@ def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
                 "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
                 "numpy_version": np.__version__, "h5py_version": h5py.__version__,
                 "python_version": platform.python_version(),
+                "numba_version": _numba_version(),
             })
             # root scales, seen from every group (netCDF-4 resolves dimensions upwards)
             _ds(f, "x", grid.x, units="m", long_name="position along the rail X",
@@ -369,6 +408,16 @@ def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
             tmp.unlink()
 
 
+def _numba_version() -> str:
+    """numba's version (the time loop's compiler), without importing it."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("numba")
+    except PackageNotFoundError:  # pragma: no cover
+        return "none"
+
+
 def _append(ds, rows: np.ndarray) -> None:
     n = ds.shape[0]
     ds.resize(n + rows.shape[0], axis=0)
@@ -421,6 +470,43 @@ def _write_state(f, *, passages_done, profile, run_time, target_passes) -> None:
     f["state/profile"][...] = profile
 
 
+def _write_error(exc: OSError, target: Path) -> InputError:
+    return InputError(f"{target}: cannot write ({exc.strerror or exc}); the last checkpoint "
+                      "is unchanged")
+
+
+def _copy_checked(src: Path, dst: Path) -> None:
+    """``shutil.copyfile`` with a write error (disk full, file-size limit) as an InputError."""
+    try:
+        shutil.copyfile(src, dst)
+    except OSError as exc:
+        raise _write_error(exc, src) from None
+
+
+#: bytes an append may add beyond the rows themselves (chunk rounding, B-tree nodes, heap)
+APPEND_SLACK = 1 << 20
+
+
+def _check_room(work: Path, rows: "Pending", target: Path) -> None:
+    """Refuse (InputError) an append that the file-size limit or the free disk space might
+    not hold, before HDF5 writes anything: a write failing inside the HDF5 library can
+    leave it unable to close the file (a crash, not an error)."""
+    import resource
+
+    n_bytes = APPEND_SLACK
+    for rec in rows.records:
+        n_bytes += 64 + 16 * 8 * int(np.size(getattr(rec.summary, "mean_wear", 0)))
+    for _, prof in rows.snapshots:
+        n_bytes += 4 * 8 * np.asarray(prof).size   # profile, spectrum, bands, chunk rounding
+    size = work.stat().st_size
+    soft, _ = resource.getrlimit(resource.RLIMIT_FSIZE)
+    if soft != resource.RLIM_INFINITY and size + n_bytes > soft:
+        raise _write_error(OSError(errno.EFBIG, os.strerror(errno.EFBIG)), target)
+    st = os.statvfs(work)
+    if st.f_bavail * st.f_frsize < n_bytes:
+        raise _write_error(OSError(errno.ENOSPC, os.strerror(errno.ENOSPC)), target)
+
+
 class RunFileWriter:
     """Checkpoints of one run file by one process (under :func:`run_lock`).
 
@@ -431,7 +517,10 @@ class RunFileWriter:
     """
 
     def __init__(self, path: str | os.PathLike):
-        self.path = Path(path)
+        from ..io.atomic import check_replaceable, resolved
+
+        self.path = resolved(path)   # a symbolic link is written through
+        check_replaceable(self.path)
         self.spare = self.path.with_name(f".{self.path.name}.spare.tmp")
         self._old = self.path.with_name(f".{self.path.name}.old.tmp")
         self._lag: Pending | None = None  # what the spare lacks; None: no spare
@@ -441,16 +530,14 @@ class RunFileWriter:
         """Make *path* the run file after *passages_done* passages (atomically)."""
         import h5py
 
-        if self._lag is None:  # first checkpoint of this writer: one whole-file copy
-            work = _temp_beside(self.path)
-            shutil.copyfile(self.path, work)
-            missing = [pending]
-        else:
-            work = self.spare
-            missing = [self._lag, pending]
+        work = self.spare if self._lag is not None else _temp_beside(self.path)
+        missing = [pending] if self._lag is None else [self._lag, pending]
         try:
             rows = Pending([r for part in missing for r in part.records],
                            [sn for part in missing for sn in part.snapshots])
+            if self._lag is None:  # first checkpoint of this writer: one whole-file copy
+                _copy_checked(self.path, work)
+            _check_room(work, rows, self.path)
             with h5py.File(work, "r+") as f:
                 _append_pending(f, rows)
                 _write_state(f, passages_done=passages_done, profile=profile,
@@ -499,135 +586,57 @@ def write_checkpoint(path: str | os.PathLike, *, passages_done: int, profile: np
         w.close()
 
 
-def _verify_datasets(f, where: Path) -> None:
-    """Read every dataset (row blocks) so HDF5 checks the Fletcher-32 checksums."""
-    import h5py
-
-    bad = []
-
-    def visit(name, obj):
-        if isinstance(obj, h5py.Dataset) and not bad:
-            try:
-                if obj.ndim == 0 or obj.shape[0] == 0:
-                    obj[()]
-                else:
-                    step = max(1, (1 << 22) // max(1, obj.dtype.itemsize * int(np.prod(obj.shape[1:]))))
-                    for i in range(0, obj.shape[0], step):
-                        obj[i:i + step]
-            except (OSError, RuntimeError, ValueError) as exc:
-                bad.append(f"{name} ({str(exc).splitlines()[0]})")
-
-    try:
-        f.visititems(visit)
-    except (OSError, RuntimeError, ValueError, KeyError) as exc:
-        raise InputError(f"{where}: corrupt run file ({str(exc).splitlines()[0]})") from None
-    if bad:
-        raise InputError(f"{where}: corrupt run file: dataset {bad[0]}")
-
-
 def open_run(path: str | os.PathLike, *, verify: bool = True,
              check_version: bool = True) -> RunState:
-    """Read and check a run file.
+    """Read and check a run file through :func:`.runreader.read_run`.
 
-    InputError (one line) when the file is missing, truncated or corrupt (checksums,
-    profile sha256), not an evolution run file, of another run-file format or evolve version
-    (*check_version*), or when its case no longer gives the recorded fingerprint.
+    InputError (one line) when the file is missing, truncated or corrupt (structure,
+    attributes, checksums, profile sha256), not an evolution run file, of another run-file
+    format or evolve version (*check_version*), or when its case no longer gives the
+    recorded fingerprint.
     """
-    import h5py
+    from .runreader import read_run
 
-    p = Path(path)
-    if not p.exists():
-        raise InputError(f"{p}: file not found")
-    try:
-        f = h5py.File(p, "r")
-    except OSError as exc:
-        raise InputError(f"{p}: not a readable HDF5 file, truncated or corrupt "
-                         f"({str(exc).splitlines()[0]})") from None
-    with f:
-        try:
-            attrs = {k: (v.item() if isinstance(v, np.generic) else v) for k, v in f.attrs.items()}
-        except (OSError, RuntimeError) as exc:
-            raise InputError(f"{p}: corrupt run file attributes ({str(exc).splitlines()[0]})") from None
-        if attrs.get("kind") != KIND:
-            raise InputError(f"{p}: not an evolve evolution run file (kind: {attrs.get('kind', 'none')})")
-        fmt = attrs.get("runfile_format")
-        if fmt != FORMAT_VERSION:
-            raise InputError(f"{p}: run-file format {fmt}, this evolve reads format {FORMAT_VERSION}")
-        version = attrs.get("evolve_version")
-        if check_version and version != __version__:
-            raise InputError(f"{p}: written by evolve {version}, this is evolve {__version__} "
-                             "(resume needs the same version to continue bit-identically)")
-        if verify:
-            _verify_datasets(f, p)
-        try:
-            profile = f["state/profile"][...]
-            n_cells = f["grid/x"].shape[0]
-        except (KeyError, OSError, RuntimeError) as exc:
-            raise InputError(f"{p}: corrupt run file ({str(exc).splitlines()[0]})") from None
-    sha = profile_sha256(profile)
-    if sha != attrs.get("profile_sha256"):
-        raise InputError(f"{p}: corrupt run file: profile sha256 {sha[:12]}... differs from "
-                         f"the recorded {str(attrs.get('profile_sha256'))[:12]}...")
-    try:
-        case = case_from_text(attrs["case_toml"], source=attrs.get("case_source", ""),
-                              overrides=json.loads(attrs.get("case_overrides", "[]")))
-    except InputError as exc:
-        raise InputError(f"{p}: the recorded case no longer loads ({exc})") from None
-    if case.fingerprint() != attrs.get("case_fingerprint"):
-        raise InputError(f"{p}: the recorded case gives fingerprint {case.fingerprint()[:12]}... "
-                         f"with this evolve, the file records {str(attrs.get('case_fingerprint'))[:12]}... "
-                         "(case definition changed)")
-    grid = evolution_grid(case)
-    if grid.n_cells != n_cells or profile.shape != (n_cells,):
-        raise InputError(f"{p}: grid of {n_cells} cells does not match the case ({grid.n_cells})")
-    return RunState(path=p, case=case, grid=grid, profile=profile,
-                    passages_done=int(attrs["passages_done"]),
-                    target_passes=int(attrs["target_passes"]),
-                    run_time=float(attrs["run_time"]), profile_sha256=sha, attrs=attrs)
+    r = read_run(path, verify=verify, load_case=True, check_version=check_version)
+    return RunState(path=r.path, case=r.case, grid=evolution_grid(r.case), profile=r.profile,
+                    passages_done=r.passages_done, target_passes=r.target_passes,
+                    run_time=float(r.attrs["run_time"]), profile_sha256=r.profile_sha256,
+                    attrs=r.attrs)
 
 
 def read_info(path: str | os.PathLike) -> dict:
-    """Summary of a run file (no case re-parsing, no version check), JSON-serialisable.
-
-    ``profile_sha256`` is computed from the stored profile's bytes; ``profile_sha256_ok``
-    tells whether it equals the recorded value. InputError for an unreadable file.
+    """Summary of a run file, JSON-serialisable, after :func:`.runreader.read_run` (structure,
+    checksums and the profile sha256 verified: a corrupt file is an InputError; no case
+    re-parsing, no version check).
     """
-    import h5py
+    from .runreader import read_run
 
-    p = Path(path)
-    if not p.exists():
-        raise InputError(f"{p}: file not found")
-    try:
-        with h5py.File(p, "r") as f:
-            a = {k: (v.item() if isinstance(v, np.generic) else v) for k, v in f.attrs.items()}
-            if a.get("kind") != KIND:
-                raise InputError(f"{p}: not an evolve evolution run file (kind: {a.get('kind', 'none')})")
-            profile = f["state/profile"][...]
-            n_snap = int(f["snapshots/passage"].shape[0])
-            n_rows = int(f["summary/passage"].shape[0])
-    except OSError as exc:
-        raise InputError(f"{p}: not a readable HDF5 file, truncated or corrupt "
-                         f"({str(exc).splitlines()[0]})") from None
-    except KeyError as exc:
-        raise InputError(f"{p}: corrupt run file (missing {exc})") from None
-    sha = profile_sha256(profile)
-    done = int(a.get("passages_done", 0))
+    r = read_run(path, verify=True, load_case=False)
+    a = r.attrs
+    done = r.passages_done
+    profile = r.profile
     detrended = profile - profile.mean()
     return {
-        "file": str(p), "case": a.get("case_name"), "case_source": a.get("case_source"),
-        "case_overrides": json.loads(a.get("case_overrides", "[]")),
-        "case_fingerprint": a.get("case_fingerprint"), "variant": a.get("variant"),
-        "dynamics": a.get("dynamics"), "engine": json.loads(a.get("engine", "{}")),
-        "evolve_version": a.get("evolve_version"), "runfile_format": a.get("runfile_format"),
-        "passages_done": done, "target_passes": int(a.get("target_passes", 0)),
-        "wear_scale": float(a.get("wear_scale", 1.0)),
-        "real_passages": done * float(a.get("wear_scale", 1.0)),
-        "run_time_s": float(a.get("run_time", 0.0)),
-        "section_length_m": float(a.get("section_length", 0.0)),
-        "cell_size_m": float(a.get("cell_size", 0.0)), "n_cells": int(profile.size),
-        "n_snapshots": n_snap, "summary_rows": n_rows,
+        "file": str(r.path), "case": a.get("case_name"), "case_source": a.get("case_source"),
+        "case_overrides": json.loads(a["case_overrides"]),
+        "case_fingerprint": a["case_fingerprint"], "variant": a.get("variant"),
+        "dynamics": a["dynamics"], "engine": _json_dict(a.get("engine", "{}")),
+        "evolve_version": a["evolve_version"], "runfile_format": a["runfile_format"],
+        "passages_done": done, "target_passes": r.target_passes,
+        "wear_scale": a["wear_scale"], "real_passages": done * a["wear_scale"],
+        "run_time_s": a["run_time"], "section_length_m": a["section_length"],
+        "cell_size_m": a["cell_size"], "n_cells": r.n_cells,
+        "n_snapshots": r.n_snapshots, "summary_rows": r.summary_rows,
         "profile_rms_m": float(np.sqrt(np.mean(detrended ** 2))),
         "profile_mean_m": float(profile.mean()),
-        "profile_sha256": sha, "profile_sha256_ok": sha == a.get("profile_sha256"),
-        "created": a.get("created"),
+        "profile_sha256": r.profile_sha256, "profile_sha256_ok": r.profile_sha256_ok,
+        "created": a.get("created"), "numba_version": a.get("numba_version"),
     }
+
+
+def _json_dict(text) -> dict:
+    try:
+        out = json.loads(text)
+    except (TypeError, ValueError):
+        return {}
+    return out if isinstance(out, dict) else {}
