@@ -150,8 +150,8 @@ def _smeared_reference(c, omega, speed, xi):
 def test_fine_support_spacing_tends_to_the_smeared_moving_load(soft, f_hz, xi):
     """Supports every 5 cm with k_s/s unchanged approach the continuous foundation: the
     moving-minus-stationary change of a transfer receptance at 120 km/h (tens of %) equals
-    that of the smeared-support quadrature within 1 %, and the moving receptance itself
-    within 0.5 % (the 5 cm spacing alone differs by ~0.3 % at V = 0); 60 cm spacing is
+    that of the smeared-support quadrature within 0.2 %, and the moving receptance itself
+    within 0.1 % (the 5 cm spacing alone differs by ~1e-4 at V = 0); 60 cm spacing is
     clearly different."""
     s_new = 0.05
     r = s_new / soft.supports.spacing
@@ -167,8 +167,8 @@ def test_fine_support_spacing_tends_to_the_smeared_moving_load(soft, f_hz, xi):
     ref = _smeared_reference(c, om[0], v, xi)
     ref0 = _smeared_reference(c, om[0], 0.0, xi)
     assert abs(ref / ref0 - 1) > 0.05                                # a visible Doppler change
-    assert abs((got - got0) / (ref - ref0) - 1) < 1e-2
-    assert abs(got / ref - 1) < 5e-3                                 # as at V = 0 (s > 0)
+    assert abs((got - got0) / (ref - ref0) - 1) < 2e-3
+    assert abs(got / ref - 1) < 1e-3
     coarse = MovingLoadTrack(soft.rail, soft.supports, v).pairs(om, *x)[0, 0]
     assert abs(coarse / ref - 1) > 10 * abs(got / ref - 1)
 
@@ -255,3 +255,14 @@ def test_harmonics_reconstruct_the_receptance_and_span_mean(soft):
     recon = np.exp(-2j * np.pi * n[None, :] * x[:, None] / 0.6) @ a
     assert np.max(np.abs(recon - direct)) < 2e-3 * np.abs(direct).max()
     assert np.abs(a[6]) > 10 * np.abs(a[5])                       # the span mean dominates
+
+
+def test_span_mean_is_the_zeroth_harmonic_and_the_stationary_mean_at_rest(soft):
+    om = 2 * np.pi * np.array([500.0, 1058.0])
+    t0 = MovingLoadTrack(soft.rail, soft.supports, 0.0)
+    x = 0.6 * np.arange(64) / 64
+    per = PeriodicTrack(soft.rail, soft.supports)
+    mean0 = per._pairs(per.floquet_waves(om), x, x - 3.28).mean(axis=1)
+    assert t0.span_mean(om, 3.28) == pytest.approx(mean0, rel=1e-12)
+    t = MovingLoadTrack(soft.rail, soft.supports, 120 * KMH)
+    assert t.span_mean(om, 3.28) == pytest.approx(t.harmonics(om, 3.28, [0])[:, 0], rel=1e-12)

@@ -17,6 +17,8 @@ CASES = Path(__file__).resolve().parents[1] / "cases"
 
 
 def _sweep_file(tmp_path, band=(800, 1200, 2.0), extra=""):
+    """Linear points with stationary loads: these tests are about the sweep machinery and
+    need points of a few seconds."""
     p = tmp_path / "sweep.toml"
     p.write_text(f"""
 [sweep]
@@ -28,6 +30,7 @@ kind = "linear"
 "analysis.frequency_min" = [{band[0]}]
 "analysis.frequency_max" = [{band[1]}]
 "analysis.frequency_step" = [{band[2]}]
+"analysis.moving_loads" = [false]
 {extra}""")
     return p
 

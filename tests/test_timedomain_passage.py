@@ -9,6 +9,7 @@ import pytest
 from evolve.case import load_case
 from evolve.errors import InputError, NumericsError
 from evolve.interaction import active_forces
+from evolve.track.periodic import PeriodicTrack
 from evolve.timedomain import Profile, simulate_fixed, simulate_passage, track_model
 from evolve.timedomain.passage import model_origin, patch_half_lengths, sample_roughness
 
@@ -38,7 +39,8 @@ def harmonic_force(case, model, wheel_x, active, freq, amp=1e-6, T=0.12, T_fit=0
 
 
 def check_against_frequency_domain(case, model, freqs, wheel1_x, actives):
-    fd = active_forces(case, freqs, [wheel1_x])
+    # fixed wheels: the stationary-load receptances
+    fd = active_forces(case, freqs, [wheel1_x], track=PeriodicTrack(case.rail, case.supports))
     pos = wheel1_x + np.asarray(case.vehicle.wheel_positions) - case.vehicle.wheel_positions[0]
     for k, f in enumerate(freqs):
         h1 = harmonic_force(case, model, [wheel1_x], 0, f)

@@ -392,6 +392,11 @@ class MovingLoadTrack:
         ph = np.exp(2j * np.pi * orders[None, :] * x[:, None] / s)          # (samples, n)
         return a @ ph / samples
 
+    def span_mean(self, omega, xi: float, samples: int = 64) -> np.ndarray:
+        """``a_0`` (m/N), shape ``(n_f,)``: the receptance at distance *xi* averaged over the
+        receiver's position in the span (the ``n = 0`` sleeper-passing harmonic)."""
+        return self.harmonics(omega, xi, [0], samples)[:, 0]
+
     # -- the kappa integral ---------------------------------------------------------------
     def kappa_integral(self, omega, receiver, xi, speed, cells=None) -> np.ndarray:
         """``I = int dkappa/2pi exp(-i kappa xi) B(X_r; kappa, Omega + kappa V)`` over
