@@ -501,15 +501,18 @@ class MovingLoadTrack:
             omn = om[near]
             sn = self._pole_shift(kn, omn, speed)
             with np.errstate(all="ignore"):
+                todo = np.arange(kn.size)
                 for _ in range(30 if speed != 0.0 else 2):
-                    h = 1e-6 * (1 + np.abs(kn))
-                    f0 = self._floquet_function(kn, omn, speed, sn)
-                    fp = (self._floquet_function(kn + h, omn, speed, sn)
-                          - self._floquet_function(kn - h, omn, speed, sn)) / (2 * h)
+                    kt, ot, st = kn[todo], omn[todo], sn[todo]
+                    h = 1e-6 * (1 + np.abs(kt))
+                    f0 = self._floquet_function(kt, ot, speed, st)
+                    fp = (self._floquet_function(kt + h, ot, speed, st)
+                          - self._floquet_function(kt - h, ot, speed, st)) / (2 * h)
                     step = np.where(np.isfinite(f0 / fp), f0 / fp, 0.0)
                     step = np.minimum(np.abs(step), 0.5) * np.exp(1j * np.angle(step))
-                    kn = kn - step
-                    if np.max(np.abs(step)) < 1e-12 * (1 + np.max(np.abs(kn))):
+                    kn[todo] = kt - step
+                    todo = todo[np.abs(step) >= 1e-12 * (1 + np.abs(kt))]
+                    if todo.size == 0:
                         break
                 ref = np.abs(self._floquet_function(kn + 0.05, omn, speed, sn))
                 conv = np.abs(self._floquet_function(kn, omn, speed, sn)) < 1e-8 * ref
