@@ -9,7 +9,15 @@ Receptances (displacement / force, down positive, ``exp(+i omega t)``):
   from :class:`evolve.track.moving.MovingLoadTrack`, the receptances of loads moving at
   ``operation.speed`` over the discrete supports (``omega`` is then the frequency in the
   wheel's frame, ``2 pi V / lambda``); otherwise the stationary
-  :class:`evolve.track.periodic.PeriodicTrack` (the memo's model).
+  :class:`evolve.track.periodic.PeriodicTrack` (the memo's model). The moving receptance
+  is the sum of the sleeper-passing harmonics ``Omega - 2 pi n V/s`` at the instant the
+  wheels are at their positions; the wheel and contact receptances are taken at ``Omega``
+  for that sum (no harmonic balance between the harmonics: a Hill solution would couple
+  them, :meth:`evolve.track.moving.MovingLoadTrack.harmonics` gives their amplitudes).
+  Unlike the stationary matrix, the moving one need not be passive at ``Omega``: the
+  moving contacts can exchange energy with the track (near 1030-1040 Hz on the medium pad
+  at 120 km/h the anti-Hermitian part of ``A_R`` has a positive eigenvalue and the active
+  force of wheel 3 rises by up to 20 dB).
 
 The *active* force at wheel ``i`` is the force there when roughness ``r`` is at wheel ``i`` only
 and the other wheels ride on the rail as passive mass + contact-spring receptances
