@@ -10,8 +10,7 @@ import pytest
 from evolve.case import load_case
 from evolve.cli import main
 from evolve.interaction import active_forces, coherent_forces, rail_track
-from evolve.linear import (SMALL_AMPLITUDE_FACTOR, compute_linear_growth, full_sliding_bands,
-                           write_linear_h5)
+from evolve.linear import SMALL_AMPLITUDE_FACTOR, compute_linear_growth, full_sliding_bands
 from evolve.track.moving import MovingLoadTrack
 from evolve.track.periodic import PeriodicTrack
 from evolve.wear.sinusoid import growth_rates

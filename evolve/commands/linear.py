@@ -116,7 +116,7 @@ def plot_linear(result, folder: Path, wheels=None) -> list[Path]:
     ax.plot(lam_mm, result.growth_mean, "k", lw=1.6, label="position average")
     if result.growth_small_mean is not None:
         ax.plot(lam_mm, result.growth_small_mean, "k--", lw=1.2,
-                label=f"position average, small-amplitude limit")
+                label="position average, small-amplitude limit")
     _shade_full_sliding(ax, lam_mm, result.full_sliding_band)
     ax.axhline(0, color="0.5", lw=0.8)
     ax.set_xlabel("wavelength (mm)")

@@ -556,7 +556,6 @@ class MovingLoadTrack:
             ex = np.exp(-1j * kappa[..., None] * xi)                  # (f, c, g, x)
             total = np.einsum("fcgr,fcgx,cg->frx", brem, ex, wts)
         # -- pole subtraction ------------------------------------------------------------
-        nf = omega.size
         poles, shift = self._floquet_poles(omega, speed, m)           # (f, c, 4)
         valid = np.isfinite(poles)
         fi, ci, _ = np.nonzero(valid)                                   # flat list of poles
