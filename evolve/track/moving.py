@@ -392,6 +392,11 @@ class MovingLoadTrack:
         ph = np.exp(2j * np.pi * orders[None, :] * x[:, None] / s)          # (samples, n)
         return a @ ph / samples
 
+    def span_mean(self, omega, xi: float, samples: int = 64) -> np.ndarray:
+        """``a_0`` (m/N), shape ``(n_f,)``: the receptance at distance *xi* averaged over the
+        receiver's position in the span (the ``n = 0`` sleeper-passing harmonic)."""
+        return self.harmonics(omega, xi, [0], samples)[:, 0]
+
     # -- the kappa integral ---------------------------------------------------------------
     def kappa_integral(self, omega, receiver, xi, speed, cells=None) -> np.ndarray:
         """``I = int dkappa/2pi exp(-i kappa xi) B(X_r; kappa, Omega + kappa V)`` over
@@ -496,15 +501,18 @@ class MovingLoadTrack:
             omn = om[near]
             sn = self._pole_shift(kn, omn, speed)
             with np.errstate(all="ignore"):
+                todo = np.arange(kn.size)
                 for _ in range(30 if speed != 0.0 else 2):
-                    h = 1e-6 * (1 + np.abs(kn))
-                    f0 = self._floquet_function(kn, omn, speed, sn)
-                    fp = (self._floquet_function(kn + h, omn, speed, sn)
-                          - self._floquet_function(kn - h, omn, speed, sn)) / (2 * h)
+                    kt, ot, st = kn[todo], omn[todo], sn[todo]
+                    h = 1e-6 * (1 + np.abs(kt))
+                    f0 = self._floquet_function(kt, ot, speed, st)
+                    fp = (self._floquet_function(kt + h, ot, speed, st)
+                          - self._floquet_function(kt - h, ot, speed, st)) / (2 * h)
                     step = np.where(np.isfinite(f0 / fp), f0 / fp, 0.0)
                     step = np.minimum(np.abs(step), 0.5) * np.exp(1j * np.angle(step))
-                    kn = kn - step
-                    if np.max(np.abs(step)) < 1e-12 * (1 + np.max(np.abs(kn))):
+                    kn[todo] = kt - step
+                    todo = todo[np.abs(step) >= 1e-12 * (1 + np.abs(kt))]
+                    if todo.size == 0:
                         break
                 ref = np.abs(self._floquet_function(kn + 0.05, omn, speed, sn))
                 conv = np.abs(self._floquet_function(kn, omn, speed, sn)) < 1e-8 * ref
@@ -548,7 +556,6 @@ class MovingLoadTrack:
             ex = np.exp(-1j * kappa[..., None] * xi)                  # (f, c, g, x)
             total = np.einsum("fcgr,fcgx,cg->frx", brem, ex, wts)
         # -- pole subtraction ------------------------------------------------------------
-        nf = omega.size
         poles, shift = self._floquet_poles(omega, speed, m)           # (f, c, 4)
         valid = np.isfinite(poles)
         fi, ci, _ = np.nonzero(valid)                                   # flat list of poles
