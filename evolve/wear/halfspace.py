@@ -1,0 +1,740 @@
+"""Non-Hertzian 2D rolling contact on an elastic half-space with exact transient tangential
+solution (Kalker), and the wear of one wheel passage from it (numba).
+
+``contact.model = "halfspace"``. The `hertz` kernel (:mod:`evolve.wear.kernel`) is the memo's
+model: a Hertz patch sized from a curvature and a quasi-static slip law. This kernel solves,
+at every wheel step, the 2D (plane strain) normal and tangential contact problems of the two
+bodies on the rail cells themselves, and takes the wear from the frictional work of the
+solution.
+
+Bodies, grid and influence coefficients
+---------------------------------------
+Two identical elastic bodies (E, nu) in plane strain, contact width ``2b`` carrying the
+force ``F`` and traction ``Q``: line load ``P = F/(2b)``, line traction ``T = Q/(2b)``.
+The combined plane-strain modulus is ``E* = E'/2`` (``1/E* = 2 (1 - nu^2)/E``) with
+``E' = E/(1 - nu^2)`` (memo eq. 8).
+
+The grid is the rail cells (``x_j = x0 + (j + 1/2) dx``), i.e. it moves with the rail
+material: a wheel step ``dl`` moves the patch by ``dl/dx`` cells. Pressure ``p`` and traction
+``q`` are piecewise constant over the cells. The surface displacement of a half-space under
+a line load ``f`` is ``-(2 (1 - nu^2)/(pi E)) f ln|x - s|`` (normal load -> normal
+displacement, tangential load -> tangential displacement; Johnson, Contact Mechanics, 2.25),
+plus an arbitrary constant. Integrated over a cell and summed for the two bodies (equal and
+opposite loads), the displacement difference at centre ``i`` due to cell ``j`` is
+
+    A(d) = (4 / (pi E')) [Phi((d - 1/2) dx) - Phi((d + 1/2) dx)],   d = i - j,
+    Phi(t) = t ln|t| - t,
+
+the same (Toeplitz) matrix for the normal and for the tangential problem. For identical
+bodies (quasi-identical, Kalker) the normal pressure causes no tangential displacement
+difference and the tangential traction no normal one: the two problems decouple and the
+normal one is solved first. The additive constant of the 2D log kernel is absorbed by the
+approach (normal) and by the rigid creepage (tangential), both of which are solved for.
+
+Normal problem
+--------------
+Undeformed separation at cell ``i`` with the wheel at ``X_w``:
+``h_i = R_w - sqrt(R_w^2 - (x_i - X_w)^2) + r_i`` (wheel circle plus the raw rail profile, ``r``
+positive downwards: a dip widens the gap). Gap ``g_i = h_i - delta + sum_j A(i-j) p_j``
+(``delta`` the approach). Complementarity ``p_i >= 0, g_i >= 0, p_i g_i = 0`` with the load
+``sum_j p_j dx = P`` prescribed. Solved by Kalker's active-set method (NORM): on the current
+contact set ``I`` the bordered linear system ``[A_II, -1; dx 1^T, 0] [p_I; delta] = [-h_I; P]``
+is solved (dense Gaussian elimination with partial pivoting in a preallocated workspace);
+cells with ``p < 0`` leave the set, then cells with ``g < 0`` join it, until neither
+happens. Several patches and no contact at all (``F <= 0``) are ordinary outcomes.
+
+Tangential problem (Kalker's exact 2D transient rolling)
+--------------------------------------------------------
+In the rail frame the contacting particles of both bodies are (to first order in the
+creepage) at rest, so the slip of rail relative to wheel over the step from ``t_(k-1)`` to
+``t_k`` at the material cell ``i`` is
+
+    S_i = w dl + u_i^k - u_i^(k-1),   u_i = sum_j A(i-j) q_j,
+
+``w`` the rigid creepage (rail minus wheel rigid slip per unit rolling distance) and ``u``
+the tangential displacement difference of the material points (traction ``q`` acts on the
+rail, ``-q`` on the wheel). Coulomb's law per cell in contact: ``|q_i| <= mu p_i``;
+stick ``S_i = 0``; slip ``q_i = -mu p_i S_i/|S_i|``. The line traction ``sum q dx = T`` is
+prescribed, ``w`` solved for. Active-set method (TANG): on the stick set ``H`` the system
+``[A_HH, dl 1; dx 1^T, 0] [q_H; w] = [u^(k-1)_H - A_HS q_S; T - dx sum q_S]`` is solved;
+stick cells whose traction exceeds the bound become slip cells (direction opposite to the
+traction), then slip cells whose slip opposes their assumed direction return to stick.
+A material cell entering the contact carries no traction from the previous step, so the
+steady state of a constant ``F, Q`` on a smooth rail is Carter's (stick zone ``2a'``,
+``a'/a = sqrt(1 - Q/(mu F))``, at the leading edge, creepage ``mu a (1 - a'/a)/R``) and is
+reached after about ``2a`` of rolling; the slip velocity is the exact transient one (no
+quasi-static assumption, memo eq. 10 replaced).
+
+``|Q| >= mu F`` (transient full sliding): ``q = mu p sign(Q)`` everywhere and ``w`` is the
+smallest creepage for which no cell slips against the traction (continuous with Carter's
+creepage at the onset); counted.
+
+Wear
+----
+The frictional work per unit area of cell ``i`` over the step is ``|q_i S_i|``
+(``= mu p_i |S_i|`` in slip, 0 in stick); the wear depth added to ``r_i`` is
+``(K/rho) |q_i S_i|`` (memo eqs. 18-20: ``(K/rho) mu p |s| dt``, the same sign and units as
+:mod:`evolve.wear.kernel`). It is deposited on the material cell itself, so the sum of the
+deposits times ``dx`` is the total frictional work times ``K/rho`` exactly (conservative).
+The traction is the one at the end of the step (implicit in time), as in Kalker's scheme.
+
+Path, window and warm start
+---------------------------
+Each step solves on a window of ``N`` cells centred on the wheel, half-length
+``window_factor`` times the smooth-rail Hertz half-length at the largest force of the path
+(default 2: a crest must rise some 100 um above the smooth contact to touch outside it).
+Pressure, traction and stick/slip state of the previous step are shifted by the number of
+cells the window moved and start the next solve (warm start; on a smooth rail with
+``dl = dx`` one iteration each). Before the first step a run-in over ``2 x`` the window
+length (or what the grid allows on an open profile) establishes the tangential state
+without depositing wear: on a periodic path it runs over the end of the path, on an open one
+backwards from the first point at its force. Periodic profiles wrap the profile look-up and
+the deposition only: the window cells are distinct material points, so wavelengths shorter
+than the patch are allowed.
+
+Edge regimes (counts, ``evolve.wear.kernel.COUNT_*`` slots; never NaN)
+----------------------------------------------------------------------
+``contact_loss``: ``F <= 0`` (no contact, tractions reset); ``full_sliding``: ``|Q| >= mu F``;
+``long_patch``: the contact reaches the first or last cell of the window or of an open grid
+(the solution is truncated there), or an active-set iteration hit its limit;
+``slip_reversal``: slip of both signs in the patch (informative); ``negative_curvature`` is
+not used (a non-Hertzian patch is an ordinary outcome here).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .kernel import (COUNT_CONTACT_LOSS, COUNT_FULL_SLIDING, COUNT_LONG_PATCH,
+                     COUNT_SLIP_REVERSAL, COUNT_STEPS, N_COUNTS, harmonic, growth_rate)
+
+#: Default window half-length in smooth-rail Hertz half-lengths at the largest force.
+WINDOW_FACTOR = 2.0
+_MAX_ITER = 200
+_GAP_TOL = 1e-13          # m: penetration below this is round-off
+
+
+@njit(cache=True)
+def influence(n, dx, e_prime):
+    """``A(d)``, ``d = 0 .. n-1`` (m/Pa): displacement difference at a cell centre due to
+    unit pressure (or traction) on a cell ``d`` cells away (module notes)."""
+    out = np.empty(n)
+    c = 4.0 / (math.pi * e_prime)
+    for d in range(n):
+        t1 = (d - 0.5) * dx
+        t2 = (d + 0.5) * dx
+        p1 = t1 * math.log(abs(t1)) - t1
+        p2 = t2 * math.log(abs(t2)) - t2
+        out[d] = c * (p1 - p2)
+    return out
+
+
+@njit(cache=True)
+def _solve(m, b, n):
+    """Solve ``m[:n, :n] x = b[:n]`` in place (Gaussian elimination, partial pivoting);
+    the solution overwrites ``b``. Returns False for a singular matrix."""
+    for k in range(n):
+        piv = k
+        big = abs(m[k, k])
+        for i in range(k + 1, n):
+            v = abs(m[i, k])
+            if v > big:
+                big = v
+                piv = i
+        if big == 0.0:
+            return False
+        if piv != k:
+            for j in range(k, n):
+                tmp = m[k, j]
+                m[k, j] = m[piv, j]
+                m[piv, j] = tmp
+            tmp = b[k]
+            b[k] = b[piv]
+            b[piv] = tmp
+        inv = 1.0 / m[k, k]
+        for i in range(k + 1, n):
+            f = m[i, k] * inv
+            if f != 0.0:
+                for j in range(k + 1, n):
+                    m[i, j] -= f * m[k, j]
+                b[i] -= f * b[k]
+    for k in range(n - 1, -1, -1):
+        s = b[k]
+        for j in range(k + 1, n):
+            s -= m[k, j] * b[j]
+        b[k] = s / m[k, k]
+    return True
+
+
+@njit(cache=True)
+def normal_solve(h, valid, coef, dx, load, guess_cells, p, mat, rhs, idx):
+    """Normal contact on one window (module notes, NORM).
+
+    ``h[N]`` separation (m), ``valid[N]`` cells that exist, ``coef`` influence coefficients,
+    ``load`` line load P (N/m) > 0, ``p[N]`` pressure (Pa): warm start in, solution out
+    (a cell with ``p > 0`` starts in the contact set; with none, the cells within
+    ``guess_cells`` of the smallest ``h``). ``mat, rhs, idx``: workspace of ``N + 1``.
+    Returns ``(delta, iterations, converged)``.
+    """
+    n = h.shape[0]
+    nact = 0
+    for i in range(n):
+        if p[i] > 0.0 and valid[i]:
+            nact += 1
+        else:
+            p[i] = 0.0
+    if nact == 0:
+        imin = -1
+        hmin = 0.0
+        for i in range(n):
+            if valid[i] and (imin < 0 or h[i] < hmin):
+                imin = i
+                hmin = h[i]
+        if imin < 0:
+            return 0.0, 0, False
+        for i in range(max(0, imin - guess_cells), min(n, imin + guess_cells + 1)):
+            if valid[i]:
+                p[i] = 1.0
+    delta = 0.0
+    for it in range(1, _MAX_ITER + 1):
+        na = 0
+        for i in range(n):
+            if p[i] > 0.0:
+                idx[na] = i
+                na += 1
+        if na == 0:                      # everything removed: restart from the minimum
+            imin = -1
+            hmin = 0.0
+            for i in range(n):
+                if valid[i] and (imin < 0 or h[i] < hmin):
+                    imin = i
+                    hmin = h[i]
+            idx[0] = imin
+            na = 1
+        for a in range(na):
+            ia = idx[a]
+            for b in range(na):
+                mat[a, b] = coef[abs(ia - idx[b])]
+            mat[a, na] = -1.0
+            mat[na, a] = dx
+            rhs[a] = -h[ia]
+        mat[na, na] = 0.0
+        rhs[na] = load
+        if not _solve(mat, rhs, na + 1):
+            return delta, it, False
+        delta = rhs[na]
+        neg = False
+        for a in range(na):
+            v = rhs[a]
+            if v <= 0.0:
+                neg = True
+                p[idx[a]] = 0.0
+            else:
+                p[idx[a]] = v
+        if neg:
+            continue
+        added = False
+        for i in range(n):
+            if valid[i] and not p[i] > 0.0:
+                g = h[i] - delta
+                for a in range(na):
+                    g += coef[abs(i - idx[a])] * rhs[a]
+                if g < -_GAP_TOL:
+                    p[i] = 1.0           # joins the set; value from the next solve
+                    added = True
+        if not added:
+            return delta, it, True
+    return delta, _MAX_ITER, False
+
+
+@njit(cache=True)
+def _displacement(coef, q, i, n):
+    s = 0.0
+    for j in range(n):
+        if q[j] != 0.0:
+            s += coef[abs(i - j)] * q[j]
+    return s
+
+
+@njit(cache=True)
+def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip, u_prev,
+                     mat, rhs, idx):
+    """Transient tangential contact on one window (module notes, TANG).
+
+    ``p[N]`` pressure (Pa), ``q_prev[N]`` traction of the previous step on the same material
+    cells (Pa), ``traction`` line traction T (N/m), ``friction`` mu. Out: ``q[N]`` traction,
+    ``slip[N]`` slip S over the step (m), ``state[N]`` 0 no contact, 1 stick, 2 slip with
+    S > 0, 3 slip with S < 0 (in: the warm-start states, stick for new contact cells).
+    ``u_prev, mat, rhs, idx`` workspace. Returns ``(w, full_sliding, converged)``.
+    """
+    n = p.shape[0]
+    pmax = 0.0
+    total = 0.0
+    for i in range(n):
+        if p[i] > 0.0:
+            total += p[i] * dx
+            if p[i] > pmax:
+                pmax = p[i]
+            if state[i] == 0:
+                state[i] = 1
+        else:
+            state[i] = 0
+            q[i] = 0.0
+            slip[i] = 0.0
+    for i in range(n):
+        if p[i] > 0.0:
+            u_prev[i] = _displacement(coef, q_prev, i, n)
+        else:
+            u_prev[i] = 0.0
+    if total <= 0.0:
+        return 0.0, False, True
+    sgn_t = 1.0 if traction >= 0.0 else -1.0
+    if abs(traction) >= friction * total:
+        # full sliding: q = mu p sign(T), slip opposite to the traction
+        for i in range(n):
+            q[i] = sgn_t * friction * p[i] if p[i] > 0.0 else 0.0
+        sigma = -sgn_t
+        worst = 0.0
+        first = True
+        for i in range(n):
+            if p[i] > 0.0:
+                du = _displacement(coef, q, i, n) - u_prev[i]
+                v = sigma * du
+                if first or v < worst:
+                    worst = v
+                    first = False
+        w = -sigma * worst / dl
+        for i in range(n):
+            if p[i] > 0.0:
+                slip[i] = w * dl + _displacement(coef, q, i, n) - u_prev[i]
+                state[i] = 2 if slip[i] >= 0.0 else 3
+        return w, True, True
+    w = 0.0
+    qtol = 1e-12 * friction * pmax
+    for it in range(_MAX_ITER):
+        # slip cells carry their bound
+        nh = 0
+        for i in range(n):
+            if state[i] == 1:
+                idx[nh] = i
+                nh += 1
+            elif state[i] == 2:
+                q[i] = -friction * p[i]
+            elif state[i] == 3:
+                q[i] = friction * p[i]
+        if nh == 0:                      # no stick cell left: the most loaded one sticks
+            imax = 0
+            for i in range(n):
+                if p[i] > p[imax]:
+                    imax = i
+            state[imax] = 1
+            continue
+        tslip = 0.0
+        for i in range(n):
+            if state[i] >= 2:
+                tslip += q[i] * dx
+            elif state[i] == 1:
+                q[i] = 0.0
+        for a in range(nh):
+            ia = idx[a]
+            for b in range(nh):
+                mat[a, b] = coef[abs(ia - idx[b])]
+            mat[a, nh] = dl
+            mat[nh, a] = dx
+            rhs[a] = u_prev[ia] - _displacement(coef, q, ia, n)
+        mat[nh, nh] = 0.0
+        rhs[nh] = traction - tslip
+        if not _solve(mat, rhs, nh + 1):
+            return w, False, False
+        w = rhs[nh]
+        over = False
+        for a in range(nh):
+            ia = idx[a]
+            q[ia] = rhs[a]
+            if abs(rhs[a]) > friction * p[ia] + qtol:
+                over = True
+        if over:
+            for a in range(nh):
+                ia = idx[a]
+                if abs(q[ia]) > friction * p[ia] + qtol:
+                    state[ia] = 3 if q[ia] > 0.0 else 2     # slip opposes the traction
+            continue
+        # slip directions
+        smax = abs(w) * dl
+        for i in range(n):
+            if state[i] >= 2:
+                slip[i] = w * dl + _displacement(coef, q, i, n) - u_prev[i]
+                if abs(slip[i]) > smax:
+                    smax = abs(slip[i])
+        stol = 1e-10 * smax
+        back = False
+        for i in range(n):
+            if state[i] == 2 and slip[i] < -stol:
+                state[i] = 1
+                back = True
+            elif state[i] == 3 and slip[i] > stol:
+                state[i] = 1
+                back = True
+        if back:
+            continue
+        for i in range(n):
+            if state[i] == 1:
+                slip[i] = 0.0
+            elif state[i] == 0:
+                slip[i] = 0.0
+        return w, False, True
+    return w, False, False
+
+
+@njit(cache=True)
+def _separation(r, x0, dx, periodic, g0, xk, radius, h, valid):
+    """Window separation ``h`` (wheel circle + raw profile) and valid cells."""
+    nr = r.shape[0]
+    for i in range(h.shape[0]):
+        g = g0 + i
+        if periodic:
+            ok = True
+            gr = g % nr
+        else:
+            ok = 0 <= g < nr
+            gr = g
+        xr = x0 + (g + 0.5) * dx - xk
+        if ok and abs(xr) < radius:
+            valid[i] = True
+            h[i] = xr * xr / (radius + math.sqrt(radius * radius - xr * xr)) + r[gr]
+        else:
+            valid[i] = False
+            h[i] = 0.0
+
+
+@njit(cache=True)
+def _shift(arr, s):
+    n = arr.shape[0]
+    if s == 0:
+        return
+    if s > 0:
+        for i in range(n):
+            arr[i] = arr[i + s] if i + s < n else 0.0
+    else:
+        for i in range(n - 1, -1, -1):
+            arr[i] = arr[i + s] if i + s >= 0 else 0.0
+
+
+@njit(cache=True)
+def _shift_int(arr, s):
+    n = arr.shape[0]
+    if s == 0:
+        return
+    if s > 0:
+        for i in range(n):
+            arr[i] = arr[i + s] if i + s < n else 0
+    else:
+        for i in range(n - 1, -1, -1):
+            arr[i] = arr[i + s] if i + s >= 0 else 0
+
+
+@njit(cache=True)
+def window_cells(force_max, dx, e_prime, half_width, wheel_radius, window_factor):
+    """Half-window ``W`` (m) and window size ``N`` (cells) for the largest force."""
+    f = force_max if force_max > 0.0 else 1.0
+    a = math.sqrt(4.0 * f * wheel_radius / (math.pi * half_width * e_prime))
+    half = window_factor * a
+    return half, 2 * int(math.ceil(half / dx)) + 2
+
+
+@njit(cache=True)
+def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_width,
+         wheel_radius, wear_factor, window_factor, n_run, out, counts, rec_creep,
+         rec_approach, last_x, last_p, last_q, last_state):
+    """One wheel passage over the rail cells ``r`` (the solver loop, allocation-free).
+
+    As :func:`deposit_passage`, plus: ``n_run`` run-in steps before ``xw[0]`` (no wear;
+    periodic: the last ``n_run`` path points, open: points ``xw[0] - k dl`` at
+    ``force[0]``; clipped to the grid); ``rec_creep, rec_approach`` (length ``len(xw)`` or
+    0) receive the creepage ``w`` (1) and the approach (m, up to the log kernel's constant)
+    per step; ``last_*`` (window length ``N``, or 0) the cell centres, pressure, traction and
+    state of the last step.
+    """
+    m = xw.shape[0]
+    fmax = 0.0
+    for k in range(m):
+        if force[k] > fmax:
+            fmax = force[k]
+    half, nwin = window_cells(fmax, dx, e_prime, half_width, wheel_radius, window_factor)
+    coef = influence(nwin, dx, e_prime)
+    h = np.zeros(nwin)
+    valid = np.zeros(nwin, dtype=np.bool_)
+    p = np.zeros(nwin)
+    q = np.zeros(nwin)
+    q_prev = np.zeros(nwin)
+    slip = np.zeros(nwin)
+    u_prev = np.zeros(nwin)
+    state = np.zeros(nwin, dtype=np.int64)
+    mat = np.zeros((nwin + 1, nwin + 1))
+    rhs = np.zeros(nwin + 1)
+    idx = np.zeros(nwin + 1, dtype=np.int64)
+    nr = r.shape[0]
+    line_t = traction / (2.0 * half_width)
+    if not periodic:
+        # run-in only over windows that lie on the grid
+        room = int(math.floor((xw[0] - half - x0) / dl)) if m > 0 else 0
+        if room < n_run:
+            n_run = max(room, 0)
+    if periodic and n_run > m:
+        n_run = m
+    g0_prev = 0
+    first = True
+    for kk in range(-n_run, m):
+        if kk >= 0:
+            xk = xw[kk]
+            fk = force[kk]
+        elif periodic:
+            xk = xw[kk + m] - m * dl
+            fk = force[kk + m]
+        else:
+            xk = xw[0] + kk * dl
+            fk = force[0]
+        g0 = int(math.floor((xk - half - x0) / dx))
+        if not first:
+            s = g0 - g0_prev
+            if abs(s) >= nwin:
+                p[:] = 0.0
+                q[:] = 0.0
+                state[:] = 0
+            else:
+                _shift(p, s)
+                _shift(q, s)
+                _shift_int(state, s)
+        first = False
+        g0_prev = g0
+        if kk >= 0:
+            counts[COUNT_STEPS] += 1
+        if not fk > 0.0:
+            p[:] = 0.0
+            q[:] = 0.0
+            state[:] = 0
+            if kk >= 0:
+                counts[COUNT_CONTACT_LOSS] += 1
+                if rec_creep.shape[0] > 0:
+                    rec_creep[kk] = 0.0
+                    rec_approach[kk] = 0.0
+            continue
+        _separation(r, x0, dx, periodic, g0, xk, wheel_radius, h, valid)
+        a_h = math.sqrt(4.0 * fk * wheel_radius / (math.pi * half_width * e_prime))
+        guess = int(a_h / dx) + 1
+        for i in range(nwin):
+            q_prev[i] = q[i]
+        delta, _, ok_n = normal_solve(h, valid, coef, dx, fk / (2.0 * half_width), guess,
+                                      p, mat, rhs, idx)
+        edge = not ok_n
+        for i in range(nwin):
+            if p[i] > 0.0:
+                if i == 0 or i == nwin - 1 or not valid[i - 1] or not valid[i + 1]:
+                    edge = True
+        w, full, ok_t = tangential_solve(p, q_prev, coef, dx, dl, line_t, friction, q, state,
+                                         slip, u_prev, mat, rhs, idx)
+        if not ok_t:
+            edge = True
+        if kk < 0:
+            continue
+        if rec_creep.shape[0] > 0:
+            rec_creep[kk] = w
+            rec_approach[kk] = delta
+        if edge:
+            counts[COUNT_LONG_PATCH] += 1
+        if full:
+            counts[COUNT_FULL_SLIDING] += 1
+        pos = False
+        negs = False
+        for i in range(nwin):
+            if state[i] >= 2:
+                if state[i] == 2:
+                    pos = True
+                else:
+                    negs = True
+                dep = wear_factor * abs(q[i] * slip[i])
+                g = g0 + i
+                if periodic:
+                    out[g % nr] += dep
+                elif 0 <= g < nr:
+                    out[g] += dep
+        if pos and negs:
+            counts[COUNT_SLIP_REVERSAL] += 1
+    if last_p.shape[0] == nwin:
+        for i in range(nwin):
+            last_x[i] = x0 + (g0_prev + i + 0.5) * dx
+            last_p[i] = p[i]
+            last_q[i] = q[i]
+            last_state[i] = state[i]
+
+
+@njit(cache=True)
+def run_in_steps(force_max, dx, dl, e_prime, half_width, wheel_radius, window_factor):
+    """Run-in steps: two window lengths of rolling."""
+    half, _ = window_cells(force_max, dx, e_prime, half_width, wheel_radius, window_factor)
+    return int(math.ceil(4.0 * half / dl)) + 1
+
+
+@njit(cache=True)
+def deposit_passage(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime,
+                    half_width, wheel_radius, wear_factor, window_factor, out, counts):
+    """Add the wear depth of one wheel passage to ``out`` (half-space contact).
+
+    Arguments as :func:`evolve.wear.kernel.deposit_passage` (without the variant codes),
+    ``r`` the raw profile, plus ``window_factor`` (see the module notes).
+    """
+    fmax = 0.0
+    for k in range(force.shape[0]):
+        fmax = max(fmax, force[k])
+    n_run = run_in_steps(fmax, dx, dl, e_prime, half_width, wheel_radius, window_factor)
+    empty = np.zeros(0)
+    roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_width,
+         wheel_radius, wear_factor, window_factor, n_run, out, counts, empty, empty, empty,
+         empty, empty, np.zeros(0, dtype=np.int64))
+
+
+# -- periodic sinusoid passage (memo section 4.1) -----------------------------------------
+
+@njit(cache=True)
+def sinusoid_wear(wavelength, amplitude, static_force, force_amplitude, phase, n_cells,
+                  traction, friction, e_prime, half_width, wheel_radius, wear_factor,
+                  window_factor, wear, counts):
+    """Wear (m per cell) of one passage over one period of ``r = Delta sin(kX)``, one wheel
+    step per cell (``dl = dx``)."""
+    k = 2.0 * math.pi / wavelength
+    dx = wavelength / n_cells
+    r = np.empty(n_cells)
+    xw = np.empty(n_cells)
+    force = np.empty(n_cells)
+    for j in range(n_cells):
+        r[j] = amplitude * math.sin(k * (j + 0.5) * dx)
+        xw[j] = (j + 0.5) * dx
+        force[j] = static_force + force_amplitude * math.sin(k * xw[j] - phase)
+    deposit_passage(r, 0.0, dx, True, xw, force, dx, traction, friction, e_prime, half_width,
+                    wheel_radius, wear_factor, window_factor, wear, counts)
+
+
+@njit(cache=True, parallel=True)
+def growth_batch(wavelength, amplitude, static_force, force_amplitude, phase, n_cells,
+                 traction, friction, e_prime, half_width, wheel_radius, wear_factor,
+                 window_factor, growth, mean_wear, harmonic_out, counts):
+    """Batched :func:`sinusoid_wear` and G (as :func:`evolve.wear.kernel.growth_batch`)."""
+    for i in prange(wavelength.shape[0]):
+        wear = np.zeros(n_cells[i])
+        sinusoid_wear(wavelength[i], amplitude[i], static_force[i], force_amplitude[i],
+                      phase[i], n_cells[i], traction, friction, e_prime, half_width,
+                      wheel_radius, wear_factor, window_factor, wear, counts[i])
+        hm = harmonic(wear, wavelength[i], wavelength[i])
+        harmonic_out[i] = hm
+        growth[i] = growth_rate(hm, amplitude[i])
+        mean_wear[i] = wear.mean()
+
+
+#: Target cell size of the sinusoid driver (m): about a/25 at 100 kN.
+SINUSOID_CELL = 0.25e-3
+#: Fewest cells per wavelength of the sinusoid driver.
+SINUSOID_MIN_CELLS = 96
+
+
+def sinusoid_cells(wavelength, cell_size=None, min_cells=None):
+    """Cells (= wheel steps) per wavelength of the half-space sinusoid driver (int64)."""
+    wl = np.asarray(wavelength, dtype=float)
+    h = float(cell_size or SINUSOID_CELL)
+    nmin = int(min_cells or SINUSOID_MIN_CELLS)
+    return np.maximum(np.ceil(wl / h), nmin).astype(np.int64)
+
+
+# -- equivalent roughness for the dynamics (timedomain.contact_filter = "halfspace") ------
+
+@njit(cache=True)
+def _approach_path(r, x0, dx, periodic, positions, force, e_prime, half_width, wheel_radius,
+                   window_factor, out):
+    n = positions.shape[0]
+    half, nwin = window_cells(force, dx, e_prime, half_width, wheel_radius, window_factor)
+    coef = influence(nwin, dx, e_prime)
+    h = np.zeros(nwin)
+    valid = np.zeros(nwin, dtype=np.bool_)
+    p = np.zeros(nwin)
+    p0 = np.zeros(nwin)
+    mat = np.zeros((nwin + 1, nwin + 1))
+    rhs = np.zeros(nwin + 1)
+    idx = np.zeros(nwin + 1, dtype=np.int64)
+    zero = np.zeros(r.shape[0])
+    load = force / (2.0 * half_width)
+    a_h = math.sqrt(4.0 * force * wheel_radius / (math.pi * half_width * e_prime))
+    guess = int(a_h / dx) + 1
+    g0_prev = 0
+    for k in range(n):
+        xk = positions[k]
+        g0 = int(math.floor((xk - half - x0) / dx))
+        if k > 0:
+            s = g0 - g0_prev
+            if abs(s) >= nwin:
+                p[:] = 0.0
+                p0[:] = 0.0
+            else:
+                _shift(p, s)
+                _shift(p0, s)
+        g0_prev = g0
+        _separation(r, x0, dx, periodic, g0, xk, wheel_radius, h, valid)
+        d1, _, ok1 = normal_solve(h, valid, coef, dx, load, guess, p, mat, rhs, idx)
+        _separation(zero, x0, dx, periodic, g0, xk, wheel_radius, h, valid)
+        d0, _, ok0 = normal_solve(h, valid, coef, dx, load, guess, p0, mat, rhs, idx)
+        out[k] = d1 - d0
+
+
+def equivalent_roughness(profile, x0: float, dx: float, positions, force: float, *,
+                         e_prime: float, half_width: float, wheel_radius: float,
+                         periodic: bool = False,
+                         window_factor: float = WINDOW_FACTOR) -> np.ndarray:
+    """Equivalent roughness (m, positive downwards) seen by a Hertz spring: the change of
+    approach at constant load that the half-space normal solution implies.
+
+    ``r_eq(X_w) = delta(profile, X_w, F) - delta(smooth rail, X_w, F)``, both solved on the
+    same rail cells (so the discretisation cancels), for a wheel at each of ``positions``
+    (m) at the constant load ``force`` (N). Use it in the dynamics in place of the profile,
+    ``F = C_H (u_W - u_R - r_eq)^1.5`` (``timedomain.contact_filter = "halfspace"``).
+
+    What it neglects: the load dependence of the patch (the filter is computed at one load;
+    the true approach under a varying force sees a patch that grows and shrinks with it),
+    and the difference between the 2D half-space compliance and the Hertz spring's
+    (the spring keeps ``C_H``). For a small sinusoid under a Hertz patch of half-length
+    ``a``, linear theory gives ``r_eq = Delta J0(k a) sin(k X_w)`` (tests): the first-order
+    change of approach is the profile weighted by the flat-punch pressure
+    ``1/(pi sqrt(a^2 - x^2))``, since that is ``dp/dP`` of the Hertz solution.
+
+    Parameters
+    ----------
+    profile : array
+        Rail profile r (m, positive downwards) at the cell centres
+        ``x0 + (j + 1/2) dx``; raw, not filtered.
+    periodic : bool
+        Wrap the profile (positions anywhere); otherwise the windows must lie on the grid
+        for a meaningful result.
+    e_prime, half_width, wheel_radius : float
+        E' (Pa), b (m), R_w (m).
+    """
+    r = np.ascontiguousarray(profile, dtype=float)
+    pos = np.ascontiguousarray(positions, dtype=float)
+    out = np.empty(pos.size)
+    if not force > 0:
+        raise ValueError("force: must be > 0")
+    _approach_path(r, float(x0), float(dx), bool(periodic), pos, float(force), float(e_prime),
+                   float(half_width), float(wheel_radius), float(window_factor), out)
+    return out
+
+
+def state_arrays(force_max, dx, e_prime, half_width, wheel_radius,
+                 window_factor=WINDOW_FACTOR):
+    """Arrays ``(x, p, q, state)`` of the window size, for :func:`roll`'s last state."""
+    _, nwin = window_cells(float(force_max), float(dx), float(e_prime), float(half_width),
+                           float(wheel_radius), float(window_factor))
+    return np.zeros(nwin), np.zeros(nwin), np.zeros(nwin), np.zeros(nwin, dtype=np.int64)
+
+
+__all__ = ["influence", "normal_solve", "tangential_solve", "roll", "deposit_passage",
+           "sinusoid_wear", "growth_batch", "equivalent_roughness", "sinusoid_cells",
+           "WINDOW_FACTOR", "N_COUNTS"]
