@@ -110,6 +110,12 @@ class Contact:
     ``transient_slip``: ``memo`` (eq. 10 as printed, ``+du/dl``) or ``kinematic`` (``-du/dl``).
     ``on_edge_regime``: ``count`` (treat and count full sliding, contact loss, non-Hertzian
     curvature) or ``fail`` (stop with an error).
+    ``model``: ``hertz`` (the memo's model: Hertz patch from a curvature, quasi-static slip of
+    the chosen variant; :mod:`evolve.wear.kernel`) or ``halfspace`` (2D elastic half-space
+    normal solution on the raw profile and Kalker's exact transient tangential solution;
+    :mod:`evolve.wear.halfspace`; ``slip_boundary``/``transient_slip`` then do not apply and
+    the evolution engines give the kernel the raw profile, ``evolution.curvature_filter``
+    unused).
     """
 
     half_width: float = field(unit="m", check="positive", doc="b, half the contact width")
@@ -122,6 +128,8 @@ class Contact:
     slip_boundary: str = field("memo", choices=("memo", "carter", "foundation"))
     transient_slip: str = field("memo", choices=("memo", "kinematic"))
     on_edge_regime: str = field("count", choices=("count", "fail"))
+    model: str = field("hertz", choices=("hertz", "halfspace"),
+                       doc="contact model: hertz (memo) or halfspace (exact 2D transient)")
 
     @property
     def plane_strain_modulus(self) -> float:
@@ -130,7 +138,10 @@ class Contact:
 
     @property
     def variant(self) -> str:
-        """The modelling variant, ``"<slip_boundary>/<transient_slip>"``."""
+        """The modelling variant: ``"<slip_boundary>/<transient_slip>"`` for the ``hertz``
+        model, ``"halfspace"`` for the half-space model (whose slip is exact)."""
+        if self.model == "halfspace":
+            return "halfspace"
         return f"{self.slip_boundary}/{self.transient_slip}"
 
 

@@ -34,6 +34,10 @@ curvature; its side lobes still pass a curvature ``~ A k / a`` that grows with k
 cell-scale roughness still grows. ``patch2`` (default) takes that mean twice (a triangular
 weight over ``[X - 2a, X + 2a]``), which bounds the curvature of short wavelengths by
 ``~ A / a^2``. The wear is deposited on the raw grid either way.
+
+With ``contact.model = "halfspace"`` the kernel solves the contact on the profile itself (a
+patch of any shape, several patches, the exact transient slip), so it is given the raw
+profile and ``curvature_filter`` is not used (recorded as ``none``).
 """
 
 from __future__ import annotations
@@ -92,6 +96,8 @@ class CurvatureFilter:
 
     def __init__(self, case: Case, grid: Grid):
         self.mode = case.evolution.curvature_filter
+        if getattr(case.contact, "model", "hertz") == "halfspace":
+            self.mode = "none"               # the half-space kernel needs the raw profile
         self.times = self.TIMES[self.mode]
         self.grid = grid
         self.half_lengths = static_half_lengths(case)

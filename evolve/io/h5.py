@@ -5,7 +5,8 @@ Conventions for every file the package writes:
 * root attributes ``evolve_version``, ``kind`` (e.g. ``"linear"``, ``"passage"``,
   ``"evolution"``), ``case_name``, ``case_toml`` (the case file text as read),
   ``case_overrides`` (the ``--set`` list), ``case_json`` (all resolved SI values),
-  ``case_fingerprint`` (sha256 of ``case_json``), ``variant`` (``slip_boundary/transient_slip``);
+  ``case_fingerprint`` (sha256 of ``case_json``), ``variant`` (``slip_boundary/transient_slip``,
+  or ``halfspace``), ``contact_model`` (``contact.model``);
 * every dataset has a ``units`` attribute (SI, ``"1"`` when dimensionless) and a
   ``description``; axes are HDF5 dimension scales.
 
@@ -37,6 +38,7 @@ def write_case_attrs(f, case, kind: str) -> None:
     f.attrs["case_json"] = case.to_json()
     f.attrs["case_fingerprint"] = case.fingerprint()
     f.attrs["variant"] = case.contact.variant
+    f.attrs["contact_model"] = case.contact.model
     f.attrs["damping_law"] = case.supports.damping_law
 
 

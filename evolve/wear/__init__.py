@@ -1,8 +1,11 @@
 """Micro-slip wear of one wheel passage (memo section 3) and the sinusoid driver.
 
-* :func:`passage_wear`: Python entry point of the numba kernel
-  (:func:`evolve.wear.kernel.deposit_passage`): one wheel passage over a rail profile,
-  returning a :class:`PassageWear` (wear per cell, edge-regime counts, variant).
+* :func:`passage_wear`: Python entry point of the numba kernels: one wheel passage over a
+  rail profile, returning a :class:`PassageWear` (wear per cell, edge-regime counts,
+  variant). ``contact.model = "hertz"``: :func:`evolve.wear.kernel.deposit_passage` (Hertz
+  patch, memo slip variants); ``"halfspace"``: :func:`evolve.wear.halfspace.deposit_passage`
+  (2D half-space normal solution on the raw profile, Kalker's exact transient tangential
+  solution).
 * :mod:`evolve.wear.sinusoid`: one passage over ``r = Delta sin(kX)`` and the growth rate G
   (memo eq. 22), single (:func:`sinusoid_passage`) and batched (:func:`growth_rates`).
 """
@@ -15,12 +18,14 @@ import numpy as np
 
 from ..contact2d import SLIP_BOUNDARIES, TRANSIENT_SLIPS
 from ..errors import EdgeRegimeError, InputError
-from . import kernel
+from . import halfspace, kernel
 
 #: Names of the kernel counters, in the order of the counts arrays (``kernel.COUNT_*``).
 COUNT_NAMES = ("steps", "full_sliding", "contact_loss", "negative_curvature", "long_patch",
                "slip_reversal")
 _COUNT_NAMES = COUNT_NAMES
+#: Contact models (``contact.model``).
+CONTACT_MODELS = ("hertz", "halfspace")
 #: Counts that are edge regimes (``on_edge_regime = "fail"`` stops on them).
 EDGE_REGIMES = ("full_sliding", "contact_loss", "negative_curvature", "long_patch")
 
@@ -95,6 +100,15 @@ def variant_codes(contact) -> tuple[int, int]:
                          f"{', '.join(TRANSIENT_SLIPS)})") from None
 
 
+def contact_model(contact) -> str:
+    """``contact.model`` (``"hertz"`` for contact settings that predate the key)."""
+    model = getattr(contact, "model", "hertz")
+    if model not in CONTACT_MODELS:
+        raise InputError(f"contact.model: unknown model {model!r} "
+                         f"(known: {', '.join(CONTACT_MODELS)})")
+    return model
+
+
 def check_edge_regimes(contact, counts: EdgeCounts, what: str) -> None:
     """Raise :class:`EdgeRegimeError` if ``contact.on_edge_regime == "fail"`` and any
     edge regime occurred."""
@@ -147,6 +161,13 @@ def passage_wear(contact, wheel_radius: float, profile, x0: float, dx: float,
 
     Notes
     -----
+    ``contact.model = "halfspace"``: *profile* must be the raw profile (the kernel solves
+    the contact on it; a curvature-filtered profile would smooth the roughness it sees);
+    the path step need not equal ``dx``; the tangential state is run in before the first
+    point (periodic: over the end of the path; open: backwards at ``normal_force[0]``, as far
+    as the grid allows). ``long_patch`` then counts steps whose contact reached the edge of
+    the solution window or grid, ``negative_curvature`` stays 0.
+
     The speed does not enter: the quasi-static wear per unit travel,
     ``(K/rho) mu p |s| / V``, is independent of V since ``s`` is proportional to V.
     With ``contact.on_edge_regime = "fail"`` an edge regime raises
@@ -172,13 +193,21 @@ def passage_wear(contact, wheel_radius: float, profile, x0: float, dx: float,
     q = contact.traction if traction is None else float(traction)
     if not q >= 0:
         raise InputError(f"traction: must be >= 0 (got {q})")
-    slip_code, transient_code = variant_codes(contact)
     wear = np.zeros(r.size)
     counts = np.zeros(kernel.N_COUNTS, dtype=np.int64)
-    kernel.deposit_passage(r, float(x0), float(dx), bool(periodic), xw, force, dl, q,
-                           contact.friction, contact.plane_strain_modulus, contact.half_width,
-                           float(wheel_radius), contact.wear_coefficient / contact.rail_density,
-                           slip_code, transient_code, wear, counts)
+    if contact_model(contact) == "halfspace":
+        halfspace.deposit_passage(r, float(x0), float(dx), bool(periodic), xw, force, dl, q,
+                                  contact.friction, contact.plane_strain_modulus,
+                                  contact.half_width, float(wheel_radius),
+                                  contact.wear_coefficient / contact.rail_density,
+                                  halfspace.WINDOW_FACTOR, wear, counts)
+    else:
+        slip_code, transient_code = variant_codes(contact)
+        kernel.deposit_passage(r, float(x0), float(dx), bool(periodic), xw, force, dl, q,
+                               contact.friction, contact.plane_strain_modulus,
+                               contact.half_width, float(wheel_radius),
+                               contact.wear_coefficient / contact.rail_density,
+                               slip_code, transient_code, wear, counts)
     ec = EdgeCounts.from_array(counts)
     check_edge_regimes(contact, ec, "wheel passage")
     if out is not None:

@@ -71,21 +71,31 @@ creepage at the onset); counted.
 
 Wear
 ----
-The frictional work per unit area of cell ``i`` over the step is ``|q_i S_i|``
-(``= mu p_i |S_i|`` in slip, 0 in stick); the wear depth added to ``r_i`` is
-``(K/rho) |q_i S_i|`` (memo eqs. 18-20: ``(K/rho) mu p |s| dt``, the same sign and units as
-:mod:`evolve.wear.kernel`). It is deposited on the material cell itself, so the sum of the
-deposits times ``dx`` is the total frictional work times ``K/rho`` exactly (conservative).
-The traction is the one at the end of the step (implicit in time), as in Kalker's scheme.
+The frictional work per unit area of cell ``i`` over the step is ``int q dS`` (``mu p |s| dt``
+of memo eqs. 18-20), evaluated with the trapezoidal traction ``|(q_i^k + q_i^(k-1))/2 S_i|``
+(0 in stick; cells that leave the contact during the step included). The wear depth added
+to ``r_i`` is ``K/rho`` times it (the same sign and units as :mod:`evolve.wear.kernel`),
+deposited on the material cell itself: conservative, the sum of the deposits times ``dx``
+is the frictional work times ``K/rho``. The trapezoidal form makes the discrete energy
+balance exact: summed over the cells, ``sum (q^k + q^(k-1))/2 S dx = (T^k + T^(k-1))/2 w dl
++ E^k - E^(k-1)`` (``E = q.A q/2`` the stored elastic energy; ``A`` symmetric), so in a
+steady state the wear per unit rolling distance is ``(K/rho) T |w|`` (the creep-force power)
+as in the continuous problem. The end-of-step traction alone (``|q^k S|``) would lose
+``dq.A dq/2`` per step, an O(dx) deficit (5 % at a/25). The tractions themselves are
+implicit in time (end of the step), as in Kalker's scheme.
 
 Path, window and warm start
 ---------------------------
 Each step solves on a window of ``N`` cells centred on the wheel, half-length
 ``window_factor`` times the smooth-rail Hertz half-length at the largest force of the path
 (default 2: a crest must rise some 100 um above the smooth contact to touch outside it).
-Pressure, traction and stick/slip state of the previous step are shifted by the number of
-cells the window moved and start the next solve (warm start; on a smooth rail with
-``dl = dx`` one iteration each). Before the first step a run-in over ``2 x`` the window
+The previous step's pressure and stick/slip states, kept in window (wheel-relative)
+coordinates, start the next solve (warm start), while the tractions are shifted by the
+number of cells the window moved (they belong to the material). The bordered matrices
+depend only on the index differences within the contact (stick) set (Toeplitz), so LU
+factors are kept: those of contiguous sets by size in a small pool (least recently used
+replaced), the last non-contiguous one for a translate of it. A step whose sets were seen
+before costs one triangular solve per iteration, O(n^2), instead of O(n^3). Before the first step a run-in over ``2 x`` the window
 length (or what the grid allows on an open profile) establishes the tangential state
 without depositing wear: on a periodic path it runs over the end of the path, on an open one
 backwards from the first point at its force. Periodic profiles wrap the profile look-up and
@@ -133,50 +143,144 @@ def influence(n, dx, e_prime):
 
 
 @njit(cache=True)
-def _solve(m, b, n):
-    """Solve ``m[:n, :n] x = b[:n]`` in place (Gaussian elimination, partial pivoting);
-    the solution overwrites ``b``. Returns False for a singular matrix."""
+def _lu(m, piv, n):
+    """LU factorisation of ``m[:n, :n]`` in place (partial pivoting, ``piv`` row swaps).
+    Returns False for a singular matrix."""
     for k in range(n):
-        piv = k
+        p = k
         big = abs(m[k, k])
         for i in range(k + 1, n):
             v = abs(m[i, k])
             if v > big:
                 big = v
-                piv = i
+                p = i
+        piv[k] = p
         if big == 0.0:
             return False
-        if piv != k:
-            for j in range(k, n):
+        if p != k:
+            for j in range(n):
                 tmp = m[k, j]
-                m[k, j] = m[piv, j]
-                m[piv, j] = tmp
-            tmp = b[k]
-            b[k] = b[piv]
-            b[piv] = tmp
+                m[k, j] = m[p, j]
+                m[p, j] = tmp
         inv = 1.0 / m[k, k]
         for i in range(k + 1, n):
             f = m[i, k] * inv
+            m[i, k] = f
             if f != 0.0:
                 for j in range(k + 1, n):
                     m[i, j] -= f * m[k, j]
-                b[i] -= f * b[k]
+    return True
+
+
+@njit(cache=True)
+def _lu_solve(m, piv, b, n):
+    """Solve with the factors of :func:`_lu`; ``b`` is overwritten by the solution."""
+    for k in range(n):
+        p = piv[k]
+        if p != k:
+            tmp = b[k]
+            b[k] = b[p]
+            b[p] = tmp
+    for i in range(1, n):
+        s = b[i]
+        for j in range(i):
+            s -= m[i, j] * b[j]
+        b[i] = s
     for k in range(n - 1, -1, -1):
         s = b[k]
         for j in range(k + 1, n):
             s -= m[k, j] * b[j]
         b[k] = s / m[k, k]
+
+
+@njit(cache=True)
+def _same_pattern(idx, na, cache):
+    """Is ``idx[:na]`` a translate of the cached set (``cache[0]`` its size)? The bordered
+    matrices depend on the differences of the indices only (Toeplitz), so its factors can
+    be reused."""
+    if cache[0] != na or na == 0:
+        return False
+    base = idx[0] - cache[1]
+    for a in range(na):
+        if idx[a] - cache[1 + a] != base:
+            return False
     return True
 
 
 @njit(cache=True)
-def normal_solve(h, valid, coef, dx, load, guess_cells, p, mat, rhs, idx):
+def _remember(idx, na, cache):
+    cache[0] = na
+    for a in range(na):
+        cache[1 + a] = idx[a]
+
+
+@njit(cache=True)
+def _factor(idx, na, col, dx, coef, mat, piv, cache, pool_m, pool_p, pool_key, pool_age):
+    """Factors of the bordered matrix ``[A_II, col 1; dx 1^T, 0]`` of the set ``idx[:na]``.
+
+    Contiguous sets: from the pool (``pool_key`` their size; least recently used slot
+    replaced), computed once per size. Others: ``mat`` (reused if a translate of the last).
+    Returns the pool slot, ``-1`` for ``mat``, ``-2`` for a singular matrix.
+    """
+    pool_age[0] += 1
+    if idx[na - 1] - idx[0] == na - 1:
+        k = pool_key.shape[0]
+        old = 1
+        for slot in range(1, k):
+            if pool_key[slot] == na:
+                pool_age[slot] = pool_age[0]
+                return slot
+            if pool_age[slot] < pool_age[old]:
+                old = slot
+        m = pool_m[old]
+        for a in range(na):
+            for b in range(na):
+                m[a, b] = coef[abs(a - b)]
+            m[a, na] = col
+            m[na, a] = dx
+        m[na, na] = 0.0
+        pool_age[old] = pool_age[0]
+        if not _lu(m, pool_p[old], na + 1):
+            pool_key[old] = -1
+            return -2
+        pool_key[old] = na
+        return old
+    if _same_pattern(idx, na, cache):
+        return -1
+    for a in range(na):
+        ia = idx[a]
+        for b in range(na):
+            mat[a, b] = coef[abs(ia - idx[b])]
+        mat[a, na] = col
+        mat[na, a] = dx
+    mat[na, na] = 0.0
+    if not _lu(mat, piv, na + 1):
+        cache[0] = 0
+        return -2
+    _remember(idx, na, cache)
+    return -1
+
+
+@njit(cache=True)
+def _factor_solve(slot, mat, piv, pool_m, pool_p, b, n):
+    if slot >= 0:
+        _lu_solve(pool_m[slot], pool_p[slot], b, n)
+    else:
+        _lu_solve(mat, piv, b, n)
+
+
+@njit(cache=True)
+def normal_solve(h, valid, coef, dx, load, guess_cells, p, mat, rhs, idx, piv, cache, pool_m,
+                 pool_p, pool_key, pool_age):
     """Normal contact on one window (module notes, NORM).
 
     ``h[N]`` separation (m), ``valid[N]`` cells that exist, ``coef`` influence coefficients,
     ``load`` line load P (N/m) > 0, ``p[N]`` pressure (Pa): warm start in, solution out
     (a cell with ``p > 0`` starts in the contact set; with none, the cells within
-    ``guess_cells`` of the smallest ``h``). ``mat, rhs, idx``: workspace of ``N + 1``.
+    ``guess_cells`` of the smallest ``h``). ``mat, rhs, idx, piv``: workspace of ``N + 1``;
+    ``mat`` keeps the factors of the last non-contiguous contact set, ``cache`` (``N + 2``
+    integers, size 0 to start afresh) that set, so a translate of it reuses them; the pool
+    (:func:`new_pool`) keeps the factors of contiguous sets by size.
     Returns ``(delta, iterations, converged)``.
     """
     n = h.shape[0]
@@ -214,17 +318,14 @@ def normal_solve(h, valid, coef, dx, load, guess_cells, p, mat, rhs, idx):
                     hmin = h[i]
             idx[0] = imin
             na = 1
-        for a in range(na):
-            ia = idx[a]
-            for b in range(na):
-                mat[a, b] = coef[abs(ia - idx[b])]
-            mat[a, na] = -1.0
-            mat[na, a] = dx
-            rhs[a] = -h[ia]
-        mat[na, na] = 0.0
-        rhs[na] = load
-        if not _solve(mat, rhs, na + 1):
+        slot = _factor(idx, na, -1.0, dx, coef, mat, piv, cache, pool_m, pool_p, pool_key,
+                       pool_age)
+        if slot == -2:
             return delta, it, False
+        for a in range(na):
+            rhs[a] = -h[idx[a]]
+        rhs[na] = load
+        _factor_solve(slot, mat, piv, pool_m, pool_p, rhs, na + 1)
         delta = rhs[na]
         neg = False
         for a in range(na):
@@ -260,15 +361,23 @@ def _displacement(coef, q, i, n):
 
 
 @njit(cache=True)
+def u_prev_all(coef, q_prev, i, n):
+    """Displacement difference at cell ``i`` of the previous step's traction."""
+    return _displacement(coef, q_prev, i, n)
+
+
+@njit(cache=True)
 def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip, u_prev,
-                     mat, rhs, idx):
+                     mat, rhs, idx, piv, cache, pool_m, pool_p, pool_key, pool_age):
     """Transient tangential contact on one window (module notes, TANG).
 
     ``p[N]`` pressure (Pa), ``q_prev[N]`` traction of the previous step on the same material
     cells (Pa), ``traction`` line traction T (N/m), ``friction`` mu. Out: ``q[N]`` traction,
     ``slip[N]`` slip S over the step (m), ``state[N]`` 0 no contact, 1 stick, 2 slip with
     S > 0, 3 slip with S < 0 (in: the warm-start states, stick for new contact cells).
-    ``u_prev, mat, rhs, idx`` workspace. Returns ``(w, full_sliding, converged)``.
+    ``u_prev, mat, rhs, idx, piv, cache`` and the pool: workspace (factor reuse as in
+    :func:`normal_solve`; ``dl`` must not change while they are kept).
+    Returns ``(w, full_sliding, converged)``.
     """
     n = p.shape[0]
     pmax = 0.0
@@ -338,17 +447,15 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
                 tslip += q[i] * dx
             elif state[i] == 1:
                 q[i] = 0.0
+        slot = _factor(idx, nh, dl, dx, coef, mat, piv, cache, pool_m, pool_p, pool_key,
+                       pool_age)
+        if slot == -2:
+            return w, False, False
         for a in range(nh):
             ia = idx[a]
-            for b in range(nh):
-                mat[a, b] = coef[abs(ia - idx[b])]
-            mat[a, nh] = dl
-            mat[nh, a] = dx
             rhs[a] = u_prev[ia] - _displacement(coef, q, ia, n)
-        mat[nh, nh] = 0.0
         rhs[nh] = traction - tslip
-        if not _solve(mat, rhs, nh + 1):
-            return w, False, False
+        _factor_solve(slot, mat, piv, pool_m, pool_p, rhs, nh + 1)
         w = rhs[nh]
         over = False
         for a in range(nh):
@@ -387,6 +494,20 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
                 slip[i] = 0.0
         return w, False, True
     return w, False, False
+
+
+#: Factor pool slots (contiguous set sizes kept at once, per problem).
+POOL_SLOTS = 12
+
+
+@njit(cache=True)
+def new_pool(nwin):
+    """Factor pool for windows of ``nwin`` cells: ``(matrices, pivots, keys, ages)``; slot 0
+    of ``ages`` is the clock, keys -1 mark empty slots (slot 0 unused)."""
+    k = POOL_SLOTS + 1
+    keys = np.full(k, -1, dtype=np.int64)
+    return (np.zeros((k, nwin + 1, nwin + 1)), np.zeros((k, nwin + 1), dtype=np.int64),
+            keys, np.zeros(k, dtype=np.int64))
 
 
 @njit(cache=True)
@@ -473,7 +594,14 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
     slip = np.zeros(nwin)
     u_prev = np.zeros(nwin)
     state = np.zeros(nwin, dtype=np.int64)
-    mat = np.zeros((nwin + 1, nwin + 1))
+    pm_n, pp_n, pk_n, pa_n = new_pool(nwin)
+    pm_t, pp_t, pk_t, pa_t = new_pool(nwin)
+    mat_n = np.zeros((nwin + 1, nwin + 1))
+    mat_t = np.zeros((nwin + 1, nwin + 1))
+    piv_n = np.zeros(nwin + 1, dtype=np.int64)
+    piv_t = np.zeros(nwin + 1, dtype=np.int64)
+    cache_n = np.zeros(nwin + 2, dtype=np.int64)
+    cache_t = np.zeros(nwin + 2, dtype=np.int64)
     rhs = np.zeros(nwin + 1)
     idx = np.zeros(nwin + 1, dtype=np.int64)
     nr = r.shape[0]
@@ -500,14 +628,13 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
         g0 = int(math.floor((xk - half - x0) / dx))
         if not first:
             s = g0 - g0_prev
+            # the window moves with the wheel: pressure and stick/slip states stay (they
+            # warm-start the next solve where the patch is now), tractions move with the
+            # material
             if abs(s) >= nwin:
-                p[:] = 0.0
                 q[:] = 0.0
-                state[:] = 0
             else:
-                _shift(p, s)
                 _shift(q, s)
-                _shift_int(state, s)
         first = False
         g0_prev = g0
         if kk >= 0:
@@ -528,14 +655,16 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
         for i in range(nwin):
             q_prev[i] = q[i]
         delta, _, ok_n = normal_solve(h, valid, coef, dx, fk / (2.0 * half_width), guess,
-                                      p, mat, rhs, idx)
+                                      p, mat_n, rhs, idx, piv_n, cache_n, pm_n, pp_n, pk_n,
+                                      pa_n)
         edge = not ok_n
         for i in range(nwin):
             if p[i] > 0.0:
                 if i == 0 or i == nwin - 1 or not valid[i - 1] or not valid[i + 1]:
                     edge = True
         w, full, ok_t = tangential_solve(p, q_prev, coef, dx, dl, line_t, friction, q, state,
-                                         slip, u_prev, mat, rhs, idx)
+                                         slip, u_prev, mat_t, rhs, idx, piv_t, cache_t, pm_t,
+                                         pp_t, pk_t, pa_t)
         if not ok_t:
             edge = True
         if kk < 0:
@@ -555,12 +684,19 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
                     pos = True
                 else:
                     negs = True
-                dep = wear_factor * abs(q[i] * slip[i])
-                g = g0 + i
-                if periodic:
-                    out[g % nr] += dep
-                elif 0 <= g < nr:
-                    out[g] += dep
+                s_i = slip[i]
+            elif state[i] == 0 and q_prev[i] != 0.0:
+                # left the contact during the step: its traction falls to 0 while it slips
+                s_i = w * dl + _displacement(coef, q, i, nwin) - u_prev_all(coef, q_prev, i,
+                                                                               nwin)
+            else:
+                continue
+            dep = wear_factor * abs(0.5 * (q[i] + q_prev[i]) * s_i)
+            g = g0 + i
+            if periodic:
+                out[g % nr] += dep
+            elif 0 <= g < nr:
+                out[g] += dep
         if pos and negs:
             counts[COUNT_SLIP_REVERSAL] += 1
     if last_p.shape[0] == nwin:
@@ -659,30 +795,30 @@ def _approach_path(r, x0, dx, periodic, positions, force, e_prime, half_width, w
     valid = np.zeros(nwin, dtype=np.bool_)
     p = np.zeros(nwin)
     p0 = np.zeros(nwin)
+    pm, pp, pk, pa = new_pool(nwin)
+    pm0, pp0, pk0, pa0 = new_pool(nwin)
     mat = np.zeros((nwin + 1, nwin + 1))
+    mat0 = np.zeros((nwin + 1, nwin + 1))
+    piv = np.zeros(nwin + 1, dtype=np.int64)
+    piv0 = np.zeros(nwin + 1, dtype=np.int64)
+    cache = np.zeros(nwin + 2, dtype=np.int64)
+    cache0 = np.zeros(nwin + 2, dtype=np.int64)
     rhs = np.zeros(nwin + 1)
     idx = np.zeros(nwin + 1, dtype=np.int64)
     zero = np.zeros(r.shape[0])
     load = force / (2.0 * half_width)
     a_h = math.sqrt(4.0 * force * wheel_radius / (math.pi * half_width * e_prime))
     guess = int(a_h / dx) + 1
-    g0_prev = 0
     for k in range(n):
         xk = positions[k]
         g0 = int(math.floor((xk - half - x0) / dx))
-        if k > 0:
-            s = g0 - g0_prev
-            if abs(s) >= nwin:
-                p[:] = 0.0
-                p0[:] = 0.0
-            else:
-                _shift(p, s)
-                _shift(p0, s)
-        g0_prev = g0
+
         _separation(r, x0, dx, periodic, g0, xk, wheel_radius, h, valid)
-        d1, _, ok1 = normal_solve(h, valid, coef, dx, load, guess, p, mat, rhs, idx)
+        d1, _, ok1 = normal_solve(h, valid, coef, dx, load, guess, p, mat, rhs, idx, piv,
+                                  cache, pm, pp, pk, pa)
         _separation(zero, x0, dx, periodic, g0, xk, wheel_radius, h, valid)
-        d0, _, ok0 = normal_solve(h, valid, coef, dx, load, guess, p0, mat, rhs, idx)
+        d0, _, ok0 = normal_solve(h, valid, coef, dx, load, guess, p0, mat0, rhs, idx, piv0,
+                                  cache0, pm0, pp0, pk0, pa0)
         out[k] = d1 - d0
 
 

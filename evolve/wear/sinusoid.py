@@ -31,6 +31,13 @@ the second-order stencil errors, relative ``(k dx)^2/12`` in the rail curvature 
 ``(k dl)^2/6`` in ``dF/dl`` and ``d(1/R)/dl``. With the defaults (``STEPS_PER_WAVELENGTH``,
 ``CELLS_PER_WAVELENGTH``) G is within about 0.1 % of a reference 16 times finer (tests);
 with ``dl <= 0.3 mm`` and ``lambda >= 25 mm`` (>= 83 steps per wavelength) likewise.
+
+``contact.model = "halfspace"`` (:mod:`evolve.wear.halfspace`): the resolution is set by
+the patch, not the wavelength: cells of at most ``halfspace.SINUSOID_CELL`` (0.25 mm, about
+a/25) and at least ``halfspace.SINUSOID_MIN_CELLS`` per wavelength, one wheel step per cell
+(``cells_per_wavelength`` overrides the count, ``steps_per_wavelength`` is then ignored).
+The wear is a point value per material cell; the harmonic's cell-mean correction is
+``1 - O((k dx)^2/24)``, below 1e-4 at these resolutions.
 """
 
 from __future__ import annotations
@@ -39,7 +46,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from ..errors import InputError
-from . import EdgeCounts, check_edge_regimes, kernel, variant_codes
+from . import EdgeCounts, check_edge_regimes, contact_model, halfspace, kernel, variant_codes
 
 #: Default wheel steps per wavelength (see the module notes and the convergence tests).
 STEPS_PER_WAVELENGTH = 96
@@ -58,6 +65,15 @@ def resolution(wavelength, steps_per_wavelength=None, cells_per_wavelength=None)
     if np.any(steps < 8) or np.any(cells < 8):
         raise InputError("steps/cells per wavelength: must be >= 8")
     return steps, cells
+
+
+def _halfspace_cells(wavelength, cells_per_wavelength=None):
+    """Cells (= wheel steps) per wavelength of the half-space driver (int64 array)."""
+    if cells_per_wavelength:
+        if int(cells_per_wavelength) < 8:
+            raise InputError("cells per wavelength: must be >= 8")
+        return np.full(np.shape(wavelength), int(cells_per_wavelength), dtype=np.int64)
+    return halfspace.sinusoid_cells(wavelength)
 
 
 @dataclass(frozen=True)
@@ -135,14 +151,22 @@ def growth_rates(contact, wheel_radius: float, wavelength, amplitude, static_for
     shape = arrays[0].shape
     flat = [np.ascontiguousarray(a.ravel()) for a in arrays]
     n = flat[0].size
-    steps, cells = resolution(flat[0], steps_per_wavelength, cells_per_wavelength)
     q = contact.traction if traction is None else float(traction)
-    slip_code, transient_code = variant_codes(contact)
     growth = np.empty(n)
     mean = np.empty(n)
     harm = np.empty(n, dtype=complex)
     counts = np.zeros((n, kernel.N_COUNTS), dtype=np.int64)
-    if n:
+    if contact_model(contact) == "halfspace":
+        cells = _halfspace_cells(flat[0], cells_per_wavelength)
+        if n:
+            halfspace.growth_batch(*flat, cells, q, contact.friction,
+                                   contact.plane_strain_modulus, contact.half_width,
+                                   float(wheel_radius),
+                                   contact.wear_coefficient / contact.rail_density,
+                                   halfspace.WINDOW_FACTOR, growth, mean, harm, counts)
+    elif n:
+        steps, cells = resolution(flat[0], steps_per_wavelength, cells_per_wavelength)
+        slip_code, transient_code = variant_codes(contact)
         kernel.growth_batch(*flat, steps, cells, q, contact.friction, contact.plane_strain_modulus,
                       contact.half_width, float(wheel_radius),
                       contact.wear_coefficient / contact.rail_density, slip_code,
@@ -214,16 +238,26 @@ def sinusoid_passage(contact, wheel_radius: float, wavelength: float, amplitude:
     wl, amp, fs, fd, ph = (float(a) for a in arrays)
     if int(wavelengths) < 1:
         raise InputError(f"wavelengths: must be >= 1 (got {wavelengths})")
-    steps, cells = resolution(np.array([wl]), steps_per_wavelength, cells_per_wavelength)
-    steps, cells = int(steps[0]), int(cells[0])
     q = contact.traction if traction is None else float(traction)
-    slip_code, transient_code = variant_codes(contact)
-    wear = np.zeros(cells)
     counts = np.zeros(kernel.N_COUNTS, dtype=np.int64)
-    kernel.sinusoid_wear(wl, amp, fs, fd, ph, steps, cells, q, contact.friction,
-                   contact.plane_strain_modulus, contact.half_width, float(wheel_radius),
-                   contact.wear_coefficient / contact.rail_density, slip_code, transient_code,
-                   wear, counts)
+    if contact_model(contact) == "halfspace":
+        cells = int(_halfspace_cells(np.array([wl]), cells_per_wavelength)[0])
+        steps = cells
+        wear = np.zeros(cells)
+        halfspace.sinusoid_wear(wl, amp, fs, fd, ph, cells, q, contact.friction,
+                                contact.plane_strain_modulus, contact.half_width,
+                                float(wheel_radius),
+                                contact.wear_coefficient / contact.rail_density,
+                                halfspace.WINDOW_FACTOR, wear, counts)
+    else:
+        steps, cells = resolution(np.array([wl]), steps_per_wavelength, cells_per_wavelength)
+        steps, cells = int(steps[0]), int(cells[0])
+        slip_code, transient_code = variant_codes(contact)
+        wear = np.zeros(cells)
+        kernel.sinusoid_wear(wl, amp, fs, fd, ph, steps, cells, q, contact.friction,
+                             contact.plane_strain_modulus, contact.half_width,
+                             float(wheel_radius), contact.wear_coefficient / contact.rail_density,
+                             slip_code, transient_code, wear, counts)
     ec = EdgeCounts.from_array(counts)
     check_edge_regimes(contact, ec, "sinusoid passage")
     harm = complex(kernel.harmonic(wear, wl, wl))
