@@ -89,9 +89,9 @@ Path, window and warm start
 Each step solves on a window of ``N`` cells centred on the wheel, half-length
 ``window_factor`` times the smooth-rail Hertz half-length at the largest force of the path
 (default 2: a crest must rise some 100 um above the smooth contact to touch outside it).
-The previous step's pressure and stick/slip states, kept in window (wheel-relative)
-coordinates, start the next solve (warm start), while the tractions are shifted by the
-number of cells the window moved (they belong to the material). The bordered matrices
+The previous step's pressure and stick/slip states, moved with the wheel to the nearest
+cell, start the next solve (warm start), while the tractions are shifted by the number of
+cells the window moved (they belong to the material). The bordered matrices
 depend only on the index differences within the contact (stick) set (Toeplitz), so LU
 factors are kept: those of contiguous sets by size in a small pool (least recently used
 replaced), the last non-contiguous one for a translate of it. A step whose sets were seen
@@ -360,6 +360,14 @@ def _displacement(coef, q, i, n):
     return s
 
 
+@njit(cache=True, inline="always")
+def _disp_range(coef, q, i, lo, hi):
+    s = 0.0
+    for j in range(lo, hi + 1):
+        s += coef[abs(i - j)] * q[j]
+    return s
+
+
 @njit(cache=True)
 def u_prev_all(coef, q_prev, i, n):
     """Displacement difference at cell ``i`` of the previous step's traction."""
@@ -393,13 +401,26 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
             state[i] = 0
             q[i] = 0.0
             slip[i] = 0.0
-    for i in range(n):
-        if p[i] > 0.0:
-            u_prev[i] = _displacement(coef, q_prev, i, n)
-        else:
-            u_prev[i] = 0.0
     if total <= 0.0:
         return 0.0, False, True
+    # loops run over the contact range [lo, hi] (q = 0 outside) and the previous traction's
+    lo = 0
+    while not p[lo] > 0.0:
+        lo += 1
+    hi = n - 1
+    while not p[hi] > 0.0:
+        hi -= 1
+    plo = 0
+    while plo < n and q_prev[plo] == 0.0:
+        plo += 1
+    phi = n - 1
+    while phi >= 0 and q_prev[phi] == 0.0:
+        phi -= 1
+    for i in range(n):
+        if p[i] > 0.0:
+            u_prev[i] = _disp_range(coef, q_prev, i, plo, phi)
+        else:
+            u_prev[i] = 0.0
     sgn_t = 1.0 if traction >= 0.0 else -1.0
     if abs(traction) >= friction * total:
         # full sliding: q = mu p sign(T), slip opposite to the traction
@@ -410,7 +431,7 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
         first = True
         for i in range(n):
             if p[i] > 0.0:
-                du = _displacement(coef, q, i, n) - u_prev[i]
+                du = _disp_range(coef, q, i, lo, hi) - u_prev[i]
                 v = sigma * du
                 if first or v < worst:
                     worst = v
@@ -418,7 +439,7 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
         w = -sigma * worst / dl
         for i in range(n):
             if p[i] > 0.0:
-                slip[i] = w * dl + _displacement(coef, q, i, n) - u_prev[i]
+                slip[i] = w * dl + _disp_range(coef, q, i, lo, hi) - u_prev[i]
                 state[i] = 2 if slip[i] >= 0.0 else 3
         return w, True, True
     w = 0.0
@@ -426,7 +447,7 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
     for it in range(_MAX_ITER):
         # slip cells carry their bound
         nh = 0
-        for i in range(n):
+        for i in range(lo, hi + 1):
             if state[i] == 1:
                 idx[nh] = i
                 nh += 1
@@ -442,7 +463,7 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
             state[imax] = 1
             continue
         tslip = 0.0
-        for i in range(n):
+        for i in range(lo, hi + 1):
             if state[i] >= 2:
                 tslip += q[i] * dx
             elif state[i] == 1:
@@ -497,7 +518,7 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
 
 
 #: Factor pool slots (contiguous set sizes kept at once, per problem).
-POOL_SLOTS = 12
+POOL_SLOTS = 32
 
 
 @njit(cache=True)
@@ -614,6 +635,7 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
     if periodic and n_run > m:
         n_run = m
     g0_prev = 0
+    xk_prev = 0.0
     first = True
     for kk in range(-n_run, m):
         if kk >= 0:
@@ -628,15 +650,23 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
         g0 = int(math.floor((xk - half - x0) / dx))
         if not first:
             s = g0 - g0_prev
-            # the window moves with the wheel: pressure and stick/slip states stay (they
-            # warm-start the next solve where the patch is now), tractions move with the
-            # material
+            # tractions move with the material; pressure and stick/slip states (the warm
+            # start) with the wheel, to the nearest cell
             if abs(s) >= nwin:
                 q[:] = 0.0
             else:
                 _shift(q, s)
+            sp = s - int(round((xk - xk_prev) / dx))
+            if sp != 0:
+                if abs(sp) >= nwin:
+                    p[:] = 0.0
+                    state[:] = 0
+                else:
+                    _shift(p, sp)
+                    _shift_int(state, sp)
         first = False
         g0_prev = g0
+        xk_prev = xk
         if kk >= 0:
             counts[COUNT_STEPS] += 1
         if not fk > 0.0:
