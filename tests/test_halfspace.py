@@ -1,0 +1,272 @@
+"""The half-space contact kernel (evolve.wear.halfspace) against closed forms and finer grids.
+
+Every reference here is independent of the kernel's code path: Hertz's and Carter's closed
+forms, the creep-force power, Westergaard's wavy-surface solution, the first-order
+equivalent roughness ``Delta J0(ka)``, quadrature of the log kernel, and the same kernel on a
+much finer grid (transient).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy import integrate
+from scipy.special import j0
+
+from evolve.case import load_case
+from evolve.wear import halfspace as hs
+from evolve.wear import passage_wear
+from evolve.wear.kernel import N_COUNTS
+
+E, NU, B, R, MU = 210e9, 0.3, 8e-3, 0.575, 0.3
+EP = E / (1 - NU ** 2)
+ES = EP / 2                     # combined plane-strain modulus of two identical bodies
+F, Q = 100e3, 15e3
+WEAR = 2.5e-9 / 7800.0
+
+
+def hertz_a(force=F):
+    return math.sqrt(4 * force * R / (math.pi * B * EP))
+
+
+A = hertz_a()
+RATIO = math.sqrt(1 - Q / (MU * F))                 # Carter a'/a
+XI = MU * A / R * (1 - RATIO)                       # Carter creepage (memo eq. 11)
+P0 = F / (math.pi * A * B)                          # peak pressure (memo eq. 6)
+
+
+def roll(profile, dx, xw, force, dl, traction=Q, window=1.3, n_run=0, periodic=False):
+    """Run the solver loop; return creepage and approach per step, last x, p, q, state."""
+    xw = np.ascontiguousarray(xw, dtype=float)
+    force = np.ascontiguousarray(np.broadcast_to(force, xw.shape), dtype=float)
+    x, p, q, st = hs.state_arrays(force.max(), dx, EP, B, R, window)
+    out = np.zeros(profile.size)
+    counts = np.zeros(N_COUNTS, dtype=np.int64)
+    creep = np.zeros(xw.size)
+    appr = np.zeros(xw.size)
+    hs.roll(np.ascontiguousarray(profile, dtype=float), 0.0, dx, periodic, xw, force, dl,
+            traction, MU, EP, B, R, WEAR, window, n_run, out, counts, creep, appr, x, p, q, st)
+    return dict(creep=creep, approach=appr, x=x - xw[-1], p=p, q=q, state=st, wear=out,
+                counts=counts)
+
+
+def contact(model="halfspace"):
+    case = load_case("cases/class87-medium.toml")
+    return dataclasses.replace(case.contact, model=model)
+
+
+# -- influence coefficients ----------------------------------------------------------------
+
+def test_influence_coefficients_are_the_log_kernel_integrated_over_a_cell():
+    dx = 0.2e-3
+    coef = hs.influence(6, dx, EP)
+    for d in range(6):
+        lo, hi = (d - 0.5) * dx, (d + 0.5) * dx
+        pts = [0.0] if lo < 0 < hi else None
+        val, _ = integrate.quad(lambda t: math.log(abs(t)), lo, hi, points=pts, limit=200)
+        ref = -2.0 / (math.pi * ES) * val
+        assert coef[d] == pytest.approx(ref, rel=1e-10)
+
+
+# -- normal problem ------------------------------------------------------------------------
+
+def test_smooth_rail_is_hertz_line_contact():
+    dx = A / 100
+    xw = 0.02 + 0.3 * dx
+    res = roll(np.zeros(int(0.04 / dx)), dx, [xw], F, dx, traction=0.0, window=1.2)
+    x, p = res["x"], res["p"]
+    ref = P0 * np.sqrt(np.clip(1 - (x / A) ** 2, 0, None))
+    a_est = 2 * math.sqrt((x ** 2 * p).sum() / p.sum())      # int x^2 p / int p = a^2/4
+    assert p.sum() * dx * 2 * B == pytest.approx(F, rel=1e-12)
+    assert abs(a_est / A - 1) < 0.005                        # measured 3e-5
+    assert abs(p.max() / P0 - 1) < 0.005                     # measured 1e-5
+    inner = np.abs(x) <= 0.95 * A
+    assert np.abs(p - ref)[inner].max() / P0 < 0.005         # measured 0.2 %
+    assert res["counts"][0] == 1 and res["counts"][1:].sum() == 0
+
+
+def test_wavy_surface_in_full_contact_is_westergaard():
+    force = 25e3                                             # a = 3.1 mm
+    a = hertz_a(force)
+    lam = 0.25e-3                                            # lambda << a
+    dx = lam / 20
+    k = 2 * math.pi / lam
+    delta = 0.02e-6                                          # full contact: p* << p
+    n = int(0.012 / dx)
+    xc = (np.arange(n) + 0.5) * dx
+    xw = 0.006 + 0.3 * dx
+    wavy = roll(delta * np.sin(k * xc), dx, [xw], force, dx, traction=0.0, window=1.15)
+    flat = roll(np.zeros(n), dx, [xw], force, dx, traction=0.0, window=1.15)
+    x = wavy["x"]
+    dp = wavy["p"] - flat["p"]
+    sel = np.abs(x) < 0.6 * a
+    xs = x[sel] + xw
+    basis = np.column_stack([np.sin(k * xs), np.cos(k * xs)] +
+                            [(x[sel] / a) ** j for j in range(5)])
+    c = np.linalg.lstsq(basis, dp[sel], rcond=None)[0]
+    amp = math.hypot(c[0], c[1])
+    ref = math.pi * ES * delta / lam
+    assert abs(amp / ref - 1) < 0.02                         # measured 0.4 %
+    assert c[0] < 0 and abs(c[1]) < 0.02 * abs(c[0])        # lower pressure over the dips
+
+
+def test_two_patches_and_contact_loss_are_ordinary_outcomes():
+    dx = A / 40
+    n = int(0.04 / dx)
+    xc = (np.arange(n) + 0.5) * dx
+    xw = 0.02
+    groove = np.where(np.abs(xc - xw) < 0.3 * A, 100e-6, 0.0)  # a dip the wheel bridges
+    res = roll(groove, dx, [xw, xw + dx, xw + 2 * dx], [F, F, -1.0], dx, window=2.0)
+    c = res["counts"]
+    assert c[0] == 3 and c[2] == 1 and c[4] == 0             # steps, contact loss, no edge
+    assert np.all(res["p"] == 0) and np.all(res["q"] == 0)    # the last step lost contact
+    one = roll(groove, dx, [xw], F, dx, window=2.0)
+    p = one["p"]
+    on = p > 0
+    assert np.count_nonzero(np.diff(on.astype(int)) == 1) == 2        # two patches
+    assert p.sum() * dx * 2 * B == pytest.approx(F, rel=1e-12)
+    assert np.all(p[np.abs(one["x"]) < 0.25 * A] == 0)
+    assert np.all(np.isfinite(one["wear"]))
+
+
+# -- tangential problem --------------------------------------------------------------------
+
+def test_steady_rolling_on_a_smooth_rail_is_carter():
+    dx = A / 80
+    m = int(1.0 * A / dx)
+    xw = 0.045 + 0.3 * dx + np.arange(m) * dx
+    res = roll(np.zeros(int(0.08 / dx)), dx, xw, F, dx, n_run=int(5 * A / dx))
+    x, p, q, st = res["x"], res["p"], res["q"], res["state"]
+    d = A * (1 - RATIO)
+    ref = MU * P0 * (np.sqrt(np.clip(1 - (x / A) ** 2, 0, None))
+                     - RATIO * np.sqrt(np.clip(1 - ((x - d) / (A * RATIO)) ** 2, 0, None)))
+    creep = -res["creep"][-1]                                # w is rail minus wheel
+    assert abs(creep / XI - 1) < 0.01                        # measured 0.5 %
+    stick = x[st == 1]
+    half_stick = (stick.max() - stick.min() + dx) / 2
+    assert abs(half_stick / (A * RATIO) - 1) < 0.01          # a'/a, measured 0.1 %
+    assert stick.max() > A - dx                              # stick zone at the leading edge
+    assert np.all(x[st >= 2] < stick.min())                  # slip at the trailing edge
+    err = (q - ref)[p > 0] / (MU * P0)
+    assert np.sqrt(np.mean(err ** 2)) < 0.01                 # measured 0.2 %
+    assert np.all(np.abs(q) <= MU * p * (1 + 1e-9) + 1e-6)
+
+
+def test_traction_step_reaches_carter_after_about_2a_and_converges_with_the_grid():
+    curves = {}
+    for n_a in (20, 80):
+        dx = A / n_a
+        m = int(4 * A / dx) + 1
+        xw = 0.01 + 0.5 * dx + np.arange(m) * dx
+        res = roll(np.zeros(int(0.05 / dx)), dx, xw, F, dx)      # Q applied at step 0
+        curves[n_a] = (np.arange(m) * dx / A, -res["creep"] / XI)
+    lf, wf = curves[80]
+    lc, wc = curves[20]
+    sel = lc >= 0.25
+    assert np.abs(np.interp(lc[sel], lf, wf) - wc[sel]).max() < 0.2   # measured 0.15
+    late = lf >= 2.5
+    assert np.abs(wf[late] - 1).max() < 0.01                 # measured 0.8 %
+    assert abs(np.interp(1.0, lf, wf) - 1) > 0.1             # still transient at l = a
+    assert np.abs(np.interp(2.0, lf, wf) - 1) < 0.05         # close to Carter at l = 2a
+
+
+def test_full_sliding_is_counted():
+    dx = A / 20
+    xw = 0.02 + np.arange(30) * dx
+    res = roll(np.zeros(int(0.05 / dx)), dx, xw, F, dx, traction=1.2 * MU * F)
+    assert res["counts"][1] == 30
+    assert np.all(np.abs(res["q"]) == pytest.approx(MU * res["p"]))
+    assert np.all(np.isfinite(res["wear"])) and res["wear"].sum() > 0
+
+
+# -- wear ----------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("steps_per_cell", [1.0, 8 / 3])
+def test_steady_wear_is_the_creep_force_power(steps_per_cell):
+    """On a smooth rail the frictional work per unit rolling distance is T xi (Carter)."""
+    c = contact()
+    dx = A / 50
+    n = int(round(0.03 / dx))
+    dl = steps_per_cell * dx
+    m = int(round(n * dx / dl))
+    dl = n * dx / m
+    w = passage_wear(c, R, np.zeros(n), 0.0, dx, (np.arange(m) + 0.5) * dl, np.full(m, F),
+                     periodic=True)
+    ref = WEAR * Q / (2 * B) * XI
+    assert abs(w.wear.mean() / ref - 1) < 0.02               # measured 1.1 %, 1.0 %
+    assert w.wear.std() < 0.05 * w.wear.mean()
+    assert w.variant == "halfspace" and w.counts.edge_steps == 0
+
+
+def test_wear_is_conservative_on_an_open_grid():
+    """Every deposit lands on a rail cell: an open grid with room for the patch keeps all."""
+    c = contact()
+    dx = 0.25e-3
+    n = 400
+    rng = np.random.default_rng(3)
+    r = np.convolve(rng.normal(0, 1e-6, n), np.ones(8) / 8, mode="same")
+    xw = 0.03 + np.arange(100) * 0.4e-3
+    fw = F + 20e3 * np.sin(2 * np.pi * xw / 0.02)
+    per = passage_wear(c, R, r, 0.0, dx, xw, fw)
+    assert np.all(per.wear >= 0) and np.all(np.isfinite(per.wear))
+    assert per.wear[:8].sum() == 0 and per.wear[-8:].sum() == 0
+    assert per.counts.steps == 100 and per.counts.edge_steps == 0
+
+
+# -- equivalent roughness (time-domain contact filter) ------------------------------------
+
+def test_equivalent_roughness_of_a_small_sinusoid_is_delta_j0_ka():
+    """First order: delta' = int r(x) dp/dP dx, dp/dP = 1/(pi sqrt(a^2 - x^2)) (Hertz)."""
+    delta = 0.1e-6
+    for lam in (0.010, 0.025, 0.040):
+        k = 2 * math.pi / lam
+        errs = []
+        for n_a in (25, 50):
+            dx = A / n_a
+            n = int(0.2 / dx)
+            xc = (np.arange(n) + 0.5) * dx
+            pos = 0.1 + np.linspace(0, lam, 7)[:-1] + 0.3 * dx
+            req = hs.equivalent_roughness(delta * np.sin(k * xc), 0.0, dx, pos, F, e_prime=EP,
+                                          half_width=B, wheel_radius=R, window_factor=1.5)
+            errs.append(np.abs(req - delta * j0(k * A) * np.sin(k * pos)).max() / delta)
+        assert errs[1] < 0.006                               # measured 0.3-0.6 %
+        assert errs[1] < 0.75 * errs[0]                      # converges with the grid
+
+
+def test_equivalent_roughness_of_a_uniform_offset_is_the_offset():
+    dx = A / 20
+    n = int(0.05 / dx)
+    pos = 0.02 + np.arange(5) * 0.7e-3
+    req = hs.equivalent_roughness(np.full(n, 3e-6), 0.0, dx, pos, F, e_prime=EP,
+                                  half_width=B, wheel_radius=R)
+    assert np.allclose(req, 3e-6, rtol=0, atol=1e-13)
+
+
+# -- wiring --------------------------------------------------------------------------------
+
+def test_case_key_variant_and_raw_profile_for_the_engines():
+    from evolve.case import load_case as lc
+    from evolve.errors import InputError
+    from evolve.evolution.engine import CurvatureFilter
+    from evolve.evolution.initial import evolution_grid
+
+    case = lc("cases/class87-medium.toml", overrides=["contact.model=halfspace"])
+    assert case.contact.model == "halfspace" and case.contact.variant == "halfspace"
+    assert lc("cases/class87-medium.toml").contact.model == "hertz"
+    with pytest.raises(InputError):
+        lc("cases/class87-medium.toml", overrides=["contact.model=winkler"])
+    assert CurvatureFilter(case, evolution_grid(case)).mode == "none"
+
+
+def test_sinusoid_driver_dispatches_and_records_the_model():
+    from evolve.wear import growth_rates, sinusoid_passage
+
+    c = contact()
+    one = sinusoid_passage(c, R, 0.04, 10e-6, F, 25e3, math.radians(135))
+    many = growth_rates(c, R, np.array([0.04]), 10e-6, F, 25e3, math.radians(135))
+    assert one.variant == many.variant == "halfspace"
+    assert one.growth_rate == pytest.approx(float(many.growth_rate[0]), rel=1e-12)
+    assert one.cells_per_wavelength == 160 and one.counts.edge_steps == 0
