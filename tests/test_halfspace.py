@@ -81,10 +81,10 @@ def test_smooth_rail_is_hertz_line_contact():
     ref = P0 * np.sqrt(np.clip(1 - (x / A) ** 2, 0, None))
     a_est = 2 * math.sqrt((x ** 2 * p).sum() / p.sum())      # int x^2 p / int p = a^2/4
     assert p.sum() * dx * 2 * B == pytest.approx(F, rel=1e-12)
-    assert abs(a_est / A - 1) < 0.005                        # measured 3e-5
-    assert abs(p.max() / P0 - 1) < 0.005                     # measured 1e-5
+    assert abs(a_est / A - 1) < 0.005                        # measured 1.5e-5
+    assert abs(p.max() / P0 - 1) < 0.005                     # measured 4e-7
     inner = np.abs(x) <= 0.95 * A
-    assert np.abs(p - ref)[inner].max() / P0 < 0.005         # measured 0.2 %
+    assert np.abs(p - ref)[inner].max() / P0 < 0.005         # measured 8e-5
     assert res["counts"][0] == 1 and res["counts"][1:].sum() == 0
 
 
@@ -109,7 +109,7 @@ def test_wavy_surface_in_full_contact_is_westergaard():
     c = np.linalg.lstsq(basis, dp[sel], rcond=None)[0]
     amp = math.hypot(c[0], c[1])
     ref = math.pi * ES * delta / lam
-    assert abs(amp / ref - 1) < 0.02                         # measured 0.4 %
+    assert abs(amp / ref - 1) < 0.02                         # measured 0.37 %
     assert c[0] < 0 and abs(c[1]) < 0.02 * abs(c[0])        # lower pressure over the dips
 
 
@@ -144,14 +144,14 @@ def test_steady_rolling_on_a_smooth_rail_is_carter():
     ref = MU * P0 * (np.sqrt(np.clip(1 - (x / A) ** 2, 0, None))
                      - RATIO * np.sqrt(np.clip(1 - ((x - d) / (A * RATIO)) ** 2, 0, None)))
     creep = -res["creep"][-1]                                # w is rail minus wheel
-    assert abs(creep / XI - 1) < 0.01                        # measured 0.5 %
+    assert abs(creep / XI - 1) < 0.01                        # measured 0.28 %
     stick = x[st == 1]
     half_stick = (stick.max() - stick.min() + dx) / 2
-    assert abs(half_stick / (A * RATIO) - 1) < 0.01          # a'/a, measured 0.1 %
+    assert abs(half_stick / (A * RATIO) - 1) < 0.01          # a'/a, measured 0.12 %
     assert stick.max() > A - dx                              # stick zone at the leading edge
     assert np.all(x[st >= 2] < stick.min())                  # slip at the trailing edge
     err = (q - ref)[p > 0] / (MU * P0)
-    assert np.sqrt(np.mean(err ** 2)) < 0.01                 # measured 0.2 %
+    assert np.sqrt(np.mean(err ** 2)) < 0.01                 # rms, measured 0.13 %
     assert np.all(np.abs(q) <= MU * p * (1 + 1e-9) + 1e-6)
 
 
@@ -168,9 +168,9 @@ def test_traction_step_reaches_carter_after_about_2a_and_converges_with_the_grid
     sel = lc >= 0.25
     assert np.abs(np.interp(lc[sel], lf, wf) - wc[sel]).max() < 0.2   # measured 0.15
     late = lf >= 2.5
-    assert np.abs(wf[late] - 1).max() < 0.01                 # measured 0.8 %
-    assert abs(np.interp(1.0, lf, wf) - 1) > 0.1             # still transient at l = a
-    assert np.abs(np.interp(2.0, lf, wf) - 1) < 0.05         # close to Carter at l = 2a
+    assert np.abs(wf[late] - 1).max() < 0.01                 # measured 0.85 %
+    assert abs(np.interp(1.0, lf, wf) - 1) > 0.1             # 0.83: still transient at a
+    assert np.abs(np.interp(2.0, lf, wf) - 1) < 0.05         # 0.966 at 2a
 
 
 def test_full_sliding_is_counted():
@@ -196,7 +196,7 @@ def test_steady_wear_is_the_creep_force_power(steps_per_cell):
     w = passage_wear(c, R, np.zeros(n), 0.0, dx, (np.arange(m) + 0.5) * dl, np.full(m, F),
                      periodic=True)
     ref = WEAR * Q / (2 * B) * XI
-    assert abs(w.wear.mean() / ref - 1) < 0.02               # measured 1.1 %, 1.0 %
+    assert abs(w.wear.mean() / ref - 1) < 0.02               # measured 1.1 %, 1.4 %
     assert w.wear.std() < 0.05 * w.wear.mean()
     assert w.variant == "halfspace" and w.counts.edge_steps == 0
 
@@ -232,7 +232,7 @@ def test_equivalent_roughness_of_a_small_sinusoid_is_delta_j0_ka():
             req = hs.equivalent_roughness(delta * np.sin(k * xc), 0.0, dx, pos, F, e_prime=EP,
                                           half_width=B, wheel_radius=R, window_factor=1.5)
             errs.append(np.abs(req - delta * j0(k * A) * np.sin(k * pos)).max() / delta)
-        assert errs[1] < 0.006                               # measured 0.3-0.6 %
+        assert errs[1] < 0.006                               # measured 0.25-0.53 %
         assert errs[1] < 0.75 * errs[0]                      # converges with the grid
 
 
@@ -269,4 +269,5 @@ def test_sinusoid_driver_dispatches_and_records_the_model():
     many = growth_rates(c, R, np.array([0.04]), 10e-6, F, 25e3, math.radians(135))
     assert one.variant == many.variant == "halfspace"
     assert one.growth_rate == pytest.approx(float(many.growth_rate[0]), rel=1e-12)
-    assert one.cells_per_wavelength == 160 and one.counts.edge_steps == 0
+    assert one.cells_per_wavelength == 160 and one.steps_per_wavelength == 259
+    assert one.counts.edge_steps == 0

@@ -144,8 +144,10 @@ class QuasiStaticEngine(PassageEngine):
     """Constant static load per wheel, wear from the micro-slip kernel (module docstring).
 
     The wheel path has ``m = round(section_length / path_step)`` steps of
-    ``dl = section_length / m`` (``evolution.path_step``, default the cell size), contact
-    points ``(k + 1/2) dl``; the speed does not enter the quasi-static wear.
+    ``dl = section_length / m`` (``evolution.path_step``, default the cell size; with
+    ``contact.model = "halfspace"`` about 0.618 cells, ``m`` coprime with the cell count, see
+    :func:`evolve.wear.halfspace.path_steps`), contact points ``(k + 1/2) dl``; the speed
+    does not enter the quasi-static wear.
     """
 
     name = "quasistatic"
@@ -154,6 +156,11 @@ class QuasiStaticEngine(PassageEngine):
         super().__init__(case, grid)
         step = case.evolution.path_step or self.grid.cell_size
         m = max(1, int(round(self.grid.length / step)))
+        if case.evolution.path_step is None and getattr(case.contact, "model", "hertz") == \
+                "halfspace":
+            # an irrational steps/cells ratio (see evolve.wear.halfspace.path_steps)
+            from ..wear.halfspace import path_steps
+            m = int(path_steps(self.grid.n_cells))
         self.path_step = self.grid.length / m
         self.contact_points = (np.arange(m) + 0.5) * self.path_step
         self.loads = [np.full(m, load) for load in case.vehicle.static_load]

@@ -766,32 +766,35 @@ def deposit_passage(r, x0, dx, periodic, xw, force, dl, traction, friction, e_pr
 
 @njit(cache=True)
 def sinusoid_wear(wavelength, amplitude, static_force, force_amplitude, phase, n_cells,
-                  traction, friction, e_prime, half_width, wheel_radius, wear_factor,
+                  n_steps, traction, friction, e_prime, half_width, wheel_radius, wear_factor,
                   window_factor, wear, counts):
-    """Wear (m per cell) of one passage over one period of ``r = Delta sin(kX)``, one wheel
-    step per cell (``dl = dx``)."""
+    """Wear (m per cell) of one passage over one period of ``r = Delta sin(kX)``
+    (``n_cells`` cells, ``n_steps`` wheel steps, see :func:`path_steps`)."""
     k = 2.0 * math.pi / wavelength
     dx = wavelength / n_cells
+    dl = wavelength / n_steps
     r = np.empty(n_cells)
-    xw = np.empty(n_cells)
-    force = np.empty(n_cells)
     for j in range(n_cells):
         r[j] = amplitude * math.sin(k * (j + 0.5) * dx)
-        xw[j] = (j + 0.5) * dx
+    xw = np.empty(n_steps)
+    force = np.empty(n_steps)
+    for j in range(n_steps):
+        xw[j] = (j + 0.5) * dl
         force[j] = static_force + force_amplitude * math.sin(k * xw[j] - phase)
-    deposit_passage(r, 0.0, dx, True, xw, force, dx, traction, friction, e_prime, half_width,
+    deposit_passage(r, 0.0, dx, True, xw, force, dl, traction, friction, e_prime, half_width,
                     wheel_radius, wear_factor, window_factor, wear, counts)
 
 
 @njit(cache=True, parallel=True)
 def growth_batch(wavelength, amplitude, static_force, force_amplitude, phase, n_cells,
-                 traction, friction, e_prime, half_width, wheel_radius, wear_factor,
+                 n_steps, traction, friction, e_prime, half_width, wheel_radius, wear_factor,
                  window_factor, growth, mean_wear, harmonic_out, counts):
     """Batched :func:`sinusoid_wear` and G (as :func:`evolve.wear.kernel.growth_batch`)."""
     for i in prange(wavelength.shape[0]):
         wear = np.zeros(n_cells[i])
         sinusoid_wear(wavelength[i], amplitude[i], static_force[i], force_amplitude[i],
-                      phase[i], n_cells[i], traction, friction, e_prime, half_width,
+                      phase[i], n_cells[i], n_steps[i], traction, friction, e_prime,
+                      half_width,
                       wheel_radius, wear_factor, window_factor, wear, counts[i])
         hm = harmonic(wear, wavelength[i], wavelength[i])
         harmonic_out[i] = hm
@@ -805,12 +808,43 @@ SINUSOID_CELL = 0.25e-3
 SINUSOID_MIN_CELLS = 96
 
 
+#: Wheel steps per cell of a path on a periodic grid (the golden ratio, see path_steps).
+STEPS_PER_CELL = (1.0 + 5.0 ** 0.5) / 2.0
+
+
 def sinusoid_cells(wavelength, cell_size=None, min_cells=None):
-    """Cells (= wheel steps) per wavelength of the half-space sinusoid driver (int64)."""
+    """Cells per wavelength of the half-space sinusoid driver (int64)."""
     wl = np.asarray(wavelength, dtype=float)
     h = float(cell_size or SINUSOID_CELL)
     nmin = int(min_cells or SINUSOID_MIN_CELLS)
     return np.maximum(np.ceil(wl / h), nmin).astype(np.int64)
+
+
+def path_steps(n_cells):
+    """Wheel steps over a periodic grid of ``n_cells`` cells: the integer nearest
+    ``STEPS_PER_CELL * n_cells`` that is coprime with ``n_cells`` (int64, elementwise).
+
+    With ``dl = dx`` the wheel keeps one position relative to the cells, and the discrete
+    contact edges (whole cells) then move only when the force or curvature change by a
+    cell's worth: under small amplitudes the wear's harmonic locks to that staircase (G off
+    by 40 % at Delta = 0.5 um, 60 mm). An irrational step ratio sweeps the sub-cell position
+    uniformly along the path (at 10 um the two agree within 0.3 %).
+    """
+    n = np.atleast_1d(np.asarray(n_cells, dtype=np.int64))
+    out = np.empty_like(n)
+    for i, c in enumerate(n.ravel()):
+        m = int(round(STEPS_PER_CELL * int(c)))
+        d = 0
+        while True:
+            if math.gcd(m + d, int(c)) == 1:
+                m += d
+                break
+            if m - d > 0 and math.gcd(m - d, int(c)) == 1:
+                m -= d
+                break
+            d += 1
+        out.ravel()[i] = m
+    return out.reshape(np.shape(n_cells))
 
 
 # -- equivalent roughness for the dynamics (timedomain.contact_filter = "halfspace") ------
@@ -903,4 +937,5 @@ def state_arrays(force_max, dx, e_prime, half_width, wheel_radius,
 
 __all__ = ["influence", "normal_solve", "tangential_solve", "roll", "deposit_passage",
            "sinusoid_wear", "growth_batch", "equivalent_roughness", "sinusoid_cells",
+           "path_steps",
            "WINDOW_FACTOR", "N_COUNTS"]

@@ -34,8 +34,9 @@ with ``dl <= 0.3 mm`` and ``lambda >= 25 mm`` (>= 83 steps per wavelength) likew
 
 ``contact.model = "halfspace"`` (:mod:`evolve.wear.halfspace`): the resolution is set by
 the patch, not the wavelength: cells of at most ``halfspace.SINUSOID_CELL`` (0.25 mm, about
-a/25) and at least ``halfspace.SINUSOID_MIN_CELLS`` per wavelength, one wheel step per cell
-(``cells_per_wavelength`` overrides the count, ``steps_per_wavelength`` is then ignored).
+a/25) and at least ``halfspace.SINUSOID_MIN_CELLS`` per wavelength (``cells_per_wavelength``
+overrides the count), and about 1.618 wheel steps per cell, a count coprime with the cells
+(:func:`evolve.wear.halfspace.path_steps`; ``steps_per_wavelength`` overrides it).
 The wear is a point value per material cell; the harmonic's cell-mean correction is
 ``1 - O((k dx)^2/24)``, below 1e-4 at these resolutions.
 """
@@ -74,6 +75,15 @@ def _halfspace_cells(wavelength, cells_per_wavelength=None):
             raise InputError("cells per wavelength: must be >= 8")
         return np.full(np.shape(wavelength), int(cells_per_wavelength), dtype=np.int64)
     return halfspace.sinusoid_cells(wavelength)
+
+
+def _halfspace_steps(cells, steps_per_wavelength=None):
+    """Wheel steps per wavelength of the half-space driver (int64 array like ``cells``)."""
+    if steps_per_wavelength:
+        if int(steps_per_wavelength) < 8:
+            raise InputError("steps per wavelength: must be >= 8")
+        return np.full(np.shape(cells), int(steps_per_wavelength), dtype=np.int64)
+    return halfspace.path_steps(cells)
 
 
 @dataclass(frozen=True)
@@ -158,8 +168,9 @@ def growth_rates(contact, wheel_radius: float, wavelength, amplitude, static_for
     counts = np.zeros((n, kernel.N_COUNTS), dtype=np.int64)
     if contact_model(contact) == "halfspace":
         cells = _halfspace_cells(flat[0], cells_per_wavelength)
+        steps = _halfspace_steps(cells, steps_per_wavelength)
         if n:
-            halfspace.growth_batch(*flat, cells, q, contact.friction,
+            halfspace.growth_batch(*flat, cells, steps, q, contact.friction,
                                    contact.plane_strain_modulus, contact.half_width,
                                    float(wheel_radius),
                                    contact.wear_coefficient / contact.rail_density,
@@ -242,9 +253,9 @@ def sinusoid_passage(contact, wheel_radius: float, wavelength: float, amplitude:
     counts = np.zeros(kernel.N_COUNTS, dtype=np.int64)
     if contact_model(contact) == "halfspace":
         cells = int(_halfspace_cells(np.array([wl]), cells_per_wavelength)[0])
-        steps = cells
+        steps = int(_halfspace_steps(np.array([cells]), steps_per_wavelength)[0])
         wear = np.zeros(cells)
-        halfspace.sinusoid_wear(wl, amp, fs, fd, ph, cells, q, contact.friction,
+        halfspace.sinusoid_wear(wl, amp, fs, fd, ph, cells, steps, q, contact.friction,
                                 contact.plane_strain_modulus, contact.half_width,
                                 float(wheel_radius),
                                 contact.wear_coefficient / contact.rail_density,
