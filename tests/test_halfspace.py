@@ -271,3 +271,58 @@ def test_sinusoid_driver_dispatches_and_records_the_model():
     assert one.growth_rate == pytest.approx(float(many.growth_rate[0]), rel=1e-12)
     assert one.cells_per_wavelength == 160 and one.steps_per_wavelength == 259
     assert one.counts.edge_steps == 0
+
+
+# -- grid convergence and the quasi-steady limit -------------------------------------------
+
+@pytest.mark.parametrize("lam", [0.025, 0.060])
+def test_wear_per_passage_converges_with_cell_size(lam):
+    """Cells of 0.5, 0.25, 0.125 mm: the wear profile (on the coarse cells) and its mean."""
+    from evolve.wear import sinusoid_passage
+
+    c = contact()
+    for phase in (135, 180):
+        runs = [sinusoid_passage(c, R, lam, 10e-6, F, 25e3, math.radians(phase),
+                                 cells_per_wavelength=int(round(lam / h)))
+                for h in (0.5e-3, 0.25e-3, 0.125e-3)]
+        n0 = runs[0].wear.size
+        w = [r.wear.reshape(n0, -1).mean(axis=1) for r in runs]
+        norm = np.linalg.norm(w[2])
+        e1 = np.linalg.norm(w[0] - w[1]) / norm
+        e2 = np.linalg.norm(w[1] - w[2]) / norm
+        assert e2 < 0.6 * e1 and e2 < 0.006                  # measured 0.7-0.8 % -> 0.3-0.4 %
+        m = [r.mean_wear for r in runs]
+        assert abs(m[1] / m[2] - 1) < 0.6 * abs(m[0] / m[1] - 1)
+        assert abs(m[1] / m[2] - 1) < 0.005                  # measured 0.3-0.4 %
+
+
+def test_growth_approaches_the_quasi_steady_carter_limit_at_long_wavelengths():
+    """G of the exact contact tends to G_qs (closed form, tools/halfspace_table.py) as
+    lambda grows; of the memo variants only the foundation slip boundary does."""
+    import importlib.util
+    from pathlib import Path
+
+    from evolve.wear import growth_rates
+
+    spec = importlib.util.spec_from_file_location(
+        "halfspace_table", Path(__file__).resolve().parents[1] / "tools" / "halfspace_table.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    base = contact()
+    lams = np.array([0.025, 0.06, 0.2, 0.4])
+    phases = np.radians(np.arange(0, 181, 30))
+    qs = np.array([[tool.quasi_steady_growth(base, R, lam, 10e-6, F, 25e3, p) for p in phases]
+                   for lam in lams])
+    size = np.sqrt(np.mean(qs ** 2, axis=-1))
+
+    def gap(c):
+        g = growth_rates(c, R, lams[:, None], 10e-6, F, 25e3, phases[None, :]).growth_rate
+        return np.sqrt(np.mean((g - qs) ** 2, axis=-1)) / size
+
+    exact = gap(base)
+    assert np.all(np.diff(exact) < 0)                        # measured 0.26, 0.06, 0.02, 0.01
+    assert exact[-1] < 0.03
+    for sb, ts, lo, hi in (("foundation", "kinematic", 0.0, 0.2), ("memo", "memo", 0.5, 10),
+                           ("carter", "kinematic", 0.5, 10)):
+        far = gap(dataclasses.replace(base, model="hertz", slip_boundary=sb, transient_slip=ts))
+        assert lo <= far[-1] < hi                            # 0.10, 1.06, 1.24 at 400 mm

@@ -83,7 +83,13 @@ def compute(case):
         long = growth_rates(c, rw, np.array(LONG)[:, None], amp, fs, FORCES[0],
                             np.radians(LONG_DEG)[None, :])
         smooth = growth_rates(c, rw, 0.4, amp * 1e-3, fs, 0.0, 0.0)
-        rows[name] = (table, scan, long, float(smooth.mean_wear))
+        # linear parts: the force alone (profile ~ 0) and the profile alone (F_d = 0)
+        lam = np.array(WAVELENGTHS)[:, None]
+        d_force = growth_rates(c, rw, lam, 1e-12, fs, FORCES[0],
+                               np.radians(np.array(PHASES_DEG))[None, :]).wear_harmonic
+        d_prof = growth_rates(c, rw, lam[:, 0], amp, fs, 0.0, 0.0).wear_harmonic
+        parts = (-d_force.imag / amp, -d_prof.imag / amp)
+        rows[name] = (table, scan, long, float(smooth.mean_wear), parts)
     qs = np.array([[quasi_steady_growth(case.contact, rw, lam, amp, fs, FORCES[0], math.radians(p))
                     for p in LONG_DEG] for lam in LONG])
     return rows, qs
@@ -131,13 +137,76 @@ def render(case, rows, qs) -> str:
             f"smooth rail relative to the creep-force power (K/rho) T xi = {w_ref:.3e} m.", "",
             "| model | " + " | ".join(f"{lam * 1e3:g} mm" for lam in LONG)
             + " | smooth-rail wear / (K/rho) T xi |", "|" + "---|" * (2 + len(LONG))]
-    for name, (_, _, long, smooth) in rows.items():
+    for name, (_, _, long, smooth, _) in rows.items():
         d = np.sqrt(np.mean((long.growth_rate - qs) ** 2, axis=-1)) * 1e6
         out.append(f"| {name} | " + " | ".join(f"{v:.2f}" for v in d)
                    + f" | {smooth / w_ref:.3f} |")
     out.append("| (G_qs rms size) | " + " | ".join(
         f"{v:.2f}" for v in np.sqrt(np.mean(qs ** 2, axis=-1)) * 1e6) + " | 1 |")
+    hs_long = rows["halfspace"][2].growth_rate
+    out += ["", "rms over phi_d of G - G(halfspace) (x 1e-6), F_d 25 kN:", "",
+            "| model | " + " | ".join(f"{lam * 1e3:g} mm" for lam in LONG) + " |",
+            "|" + "---|" * (1 + len(LONG))]
+    for name, (_, _, long, _, _) in rows.items():
+        if name == "halfspace":
+            continue
+        d = np.sqrt(np.mean((long.growth_rate - hs_long) ** 2, axis=-1)) * 1e6
+        out.append(f"| {name} | " + " | ".join(f"{v:.2f}" for v in d) + " |")
+    out += ["", "## Summary", ""] + _summary(rows, qs) + [""]
+    out += ["", "## Linear parts of G at 25-60 mm (x 1e-6)", "",
+            "G ~ -Im(D)/Delta splits into the part of the force wave alone (F_d 25 kN on a "
+            "smooth rail, per phi_d) and of the profile alone (Delta 10 um at constant load): "
+            "where the models differ.", "",
+            "| model | lambda (mm) | force part, phi " + " / ".join(str(p) for p in PHASES_DEG)
+            + " deg | profile part |", "|---|---|---|---|"]
+    for name, row in rows.items():
+        gf, gp = row[4]
+        for i, lam in enumerate(WAVELENGTHS):
+            out.append(f"| {name} | {lam * 1e3:g} | "
+                       + " / ".join(f"{v * 1e6:+.2f}" for v in gf[i])
+                       + f" | {gp[i] * 1e6:+.2f} |")
     return "\n".join(out) + "\n"
+
+
+def _summary(rows, qs) -> list[str]:
+    scan_ref = rows["halfspace"][1].growth_rate
+    rms = {n: float(np.sqrt(np.mean((r[1].growth_rate - scan_ref) ** 2)))
+           for n, r in rows.items() if n != "halfspace"}
+    best = min(rms, key=rms.get)
+    peak = SCAN_DEG[np.argmax(scan_ref, axis=-1)].ravel()
+    i45 = int(np.argmin(np.abs(SCAN_DEG - 45)))
+    neg45 = bool(np.all(scan_ref[..., i45] < 0))
+    long_ref = rows["halfspace"][2].growth_rate
+    size = np.sqrt(np.mean(qs ** 2, axis=-1))
+    gap_qs = np.sqrt(np.mean((long_ref - qs) ** 2, axis=-1)) / size
+    gf, gp = rows["halfspace"][4]
+    i90 = PHASES_DEG.index(90)
+    i0 = PHASES_DEG.index(0)
+    lag = ", ".join(f"{math.degrees(math.atan2(gf[i, i90], -gf[i, i0])):.0f}"
+                    for i in range(len(WAVELENGTHS)))
+    return [
+        f"- Largest G of the exact contact at phi_d = {', '.join(str(int(p)) for p in peak)} "
+        "deg for the six (lambda, F_d) pairs: growth is largest for a spring-like force "
+        "(phi_d near 180 deg, force peak over the crest), not at 135 deg; "
+        f"G(45 deg) {'< 0 everywhere (no growth near 45 deg survives)' if neg45 else 'is not always < 0'}.",
+        "- Its force part is nearly -A cos(phi_d): the exact transient slip shifts the wear "
+        f"harmonic by only {lag} deg at 25/40/60 mm (the peak moves from 180 deg by as much), "
+        "against the tens of degrees the memo's transient term (+dw/dl) gives.",
+        f"- Closest memo variant over the 5-degree scans: {best} (rms difference "
+        f"{rms[best] * 1e6:.2f}e-6; memo/memo {rms['memo/memo'] * 1e6:.2f}e-6). At long "
+        "wavelengths the exact G tends to the quasi-steady Carter limit (rms gap "
+        + ", ".join(f"{v * 100:.0f} %" for v in gap_qs)
+        + f" of its size at {', '.join(f'{lam * 1e3:g}' for lam in LONG)} mm); of the memo "
+        "variants only the foundation slip boundary does (its smooth-rail wear is 3 % above "
+        "the creep-force power), the memo boundary (eq. 17 as printed) and Carter's with the "
+        "elastic-foundation slip speed stay ~100 % away.",
+        "- Between 25 and 60 mm the exact and the foundation/kinematic G differ by the "
+        "transient term (the elastic-foundation memory -dw/dl is several times too strong: "
+        "the force part's phi_d = 90 deg value is negative instead of slightly positive) and by "
+        "the profile part (non-Hertzian pressure under a wave of ka = 0.7-1.6: the exact "
+        f"profile part is {gp[0] * 1e6:+.2f}e-6 at 25 mm against the curvature model's "
+        f"{rows['foundation/kinematic'][4][1][0] * 1e6:+.2f}e-6).",
+    ]
 
 
 def main(argv=None) -> int:
