@@ -326,3 +326,21 @@ def test_growth_approaches_the_quasi_steady_carter_limit_at_long_wavelengths():
                            ("carter", "kinematic", 0.5, 10)):
         far = gap(dataclasses.replace(base, model="hertz", slip_boundary=sb, transient_slip=ts))
         assert lo <= far[-1] < hi                            # 0.10, 1.06, 1.24 at 400 mm
+
+
+def test_equivalent_roughness_at_the_cell_centres_by_default():
+    """Default positions (cell centres, one smooth-rail solve) = explicit positions; a
+    profile far shorter than the patch is filtered out (|r_eq| << |r|)."""
+    dx = 0.25e-3
+    n = 2000
+    rng = np.random.default_rng(5)
+    x = (np.arange(n) + 0.5) * dx
+    r = 2e-6 * np.sin(2 * np.pi * x / 0.05) + rng.normal(0, 1e-6, n)
+    mid = slice(300, 1700)
+    dflt = hs.equivalent_roughness(r, 0.0, dx, force=F, e_prime=EP, half_width=B,
+                                   wheel_radius=R)
+    expl = hs.equivalent_roughness(r, 0.0, dx, x[mid], F, e_prime=EP, half_width=B,
+                                   wheel_radius=R)
+    assert np.allclose(dflt[mid], expl, rtol=0, atol=1e-15)
+    long_part = 2e-6 * j0(2 * np.pi / 0.05 * A) * np.sin(2 * np.pi * x[mid] / 0.05)
+    assert np.std(dflt[mid] - long_part) < 0.25e-6      # cell noise of 1 um rms: 0.17 um

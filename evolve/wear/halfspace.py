@@ -873,20 +873,30 @@ def _approach_path(r, x0, dx, periodic, positions, force, e_prime, half_width, w
     load = force / (2.0 * half_width)
     a_h = math.sqrt(4.0 * force * wheel_radius / (math.pi * half_width * e_prime))
     guess = int(a_h / dx) + 1
+    last_frac = -1.0
+    d0 = 0.0
     for k in range(n):
         xk = positions[k]
-        g0 = int(math.floor((xk - half - x0) / dx))
-
+        u = (xk - half - x0) / dx
+        g0 = int(math.floor(u))
+        frac = u - g0
         _separation(r, x0, dx, periodic, g0, xk, wheel_radius, h, valid)
+        full = True
+        for i in range(nwin):
+            if not valid[i]:
+                full = False
         d1, _, ok1 = normal_solve(h, valid, coef, dx, load, guess, p, mat, rhs, idx, piv,
                                   cache, pm, pp, pk, pa)
-        _separation(zero, x0, dx, periodic, g0, xk, wheel_radius, h, valid)
-        d0, _, ok0 = normal_solve(h, valid, coef, dx, load, guess, p0, mat0, rhs, idx, piv0,
-                                  cache0, pm0, pp0, pk0, pa0)
+        # the smooth-rail approach depends only on the wheel's position within a cell
+        if not (full and abs(frac - last_frac) < 1e-9):
+            _separation(zero, x0, dx, periodic, g0, xk, wheel_radius, h, valid)
+            d0, _, ok0 = normal_solve(h, valid, coef, dx, load, guess, p0, mat0, rhs, idx,
+                                      piv0, cache0, pm0, pp0, pk0, pa0)
+            last_frac = frac if full else -1.0
         out[k] = d1 - d0
 
 
-def equivalent_roughness(profile, x0: float, dx: float, positions, force: float, *,
+def equivalent_roughness(profile, x0: float, dx: float, positions=None, force: float = 0.0, *,
                          e_prime: float, half_width: float, wheel_radius: float,
                          periodic: bool = False,
                          window_factor: float = WINDOW_FACTOR) -> np.ndarray:
@@ -906,11 +916,26 @@ def equivalent_roughness(profile, x0: float, dx: float, positions, force: float,
     change of approach is the profile weighted by the flat-punch pressure
     ``1/(pi sqrt(a^2 - x^2))``, since that is ``dp/dP`` of the Hertz solution.
 
+    Cost: one normal solve per position (warm-started, factors reused), plus one for the
+    smooth rail per distinct position within a cell: at the cell centres (``positions``
+    omitted) that is one in all, about 10-20 us per position at 0.25 mm cells.
+
+    How the time-domain passage uses it (``timedomain.contact_filter = "halfspace"``):
+    once per passage and wheel load, ``r_eq = equivalent_roughness(heights, x0 - dx/2, dx,
+    force=static_load, e_prime=contact.plane_strain_modulus,
+    half_width=contact.half_width, wheel_radius=vehicle.wheel_radius)`` on the roughness
+    sampler's grid (cell centres ``x0 + j dx``), then ``Profile(x0, dx, r_eq)`` sampled at
+    the contact point without patch averaging (``half_length = 0``) replaces the patch mean.
+
     Parameters
     ----------
     profile : array
         Rail profile r (m, positive downwards) at the cell centres
         ``x0 + (j + 1/2) dx``; raw, not filtered.
+    positions : array, optional
+        Wheel positions (m); default the cell centres.
+    force : float
+        The constant load F (N), > 0.
     periodic : bool
         Wrap the profile (positions anywhere); otherwise the windows must lie on the grid
         for a meaningful result.
@@ -918,6 +943,8 @@ def equivalent_roughness(profile, x0: float, dx: float, positions, force: float,
         E' (Pa), b (m), R_w (m).
     """
     r = np.ascontiguousarray(profile, dtype=float)
+    if positions is None:
+        positions = x0 + (np.arange(r.size) + 0.5) * dx
     pos = np.ascontiguousarray(positions, dtype=float)
     out = np.empty(pos.size)
     if not force > 0:
