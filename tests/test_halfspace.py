@@ -344,3 +344,59 @@ def test_equivalent_roughness_at_the_cell_centres_by_default():
     assert np.allclose(dflt[mid], expl, rtol=0, atol=1e-15)
     long_part = 2e-6 * j0(2 * np.pi / 0.05 * A) * np.sin(2 * np.pi * x[mid] / 0.05)
     assert np.std(dflt[mid] - long_part) < 0.25e-6      # cell noise of 1 um rms: 0.17 um
+
+
+# -- evolution engine ----------------------------------------------------------------------
+
+def _small_case(*extra):
+    return load_case("cases/class87-medium.toml",
+                     ["evolution.section_length=0.1", "evolution.cell_size=0.25e-3",
+                      "evolution.initial=\"sines\"",
+                      "evolution.initial_sine_wavelengths=[0.05, 0.0125]",
+                      "evolution.initial_sine_amplitudes_um=[3.0, 0.3]", *extra])
+
+
+def test_quasistatic_engine_flat_rail_wears_by_the_creep_force_power():
+    from evolve.evolution.engine import build_engine
+    from evolve.evolution.initial import evolution_grid
+    from evolve.evolution.traffic import resolve_traffic
+
+    case = _small_case("contact.model=\"halfspace\"")
+    grid = evolution_grid(case)
+    engine = build_engine(case, grid)
+    assert engine.describe()["curvature_filter"] == "none"
+    assert engine.path_step != grid.cell_size                 # irrational steps per cell
+    wear, summary = engine.passage(np.zeros(grid.n_cells), resolve_traffic(case)[0])
+    ref = 4 * WEAR * Q / (2 * B) * XI
+    assert abs(wear.mean() / ref - 1) < 0.03                  # a/25 cells: measured 1.6 %
+    assert np.std(wear) < 3e-3 * wear.mean()                  # sub-cell positions: 0.13 %
+    assert np.all(summary.non_hertzian == 0) and np.all(summary.contact_loss == 0)
+
+
+def test_no_grid_scale_growth_without_a_curvature_filter():
+    """The raw profile feeds the hertz kernel's point curvature and cell-scale roughness
+    explodes; the half-space kernel sees the same raw profile and it stays at round-off."""
+    from evolve.evolution.engine import build_engine
+    from evolve.evolution.initial import evolution_grid, initial_profile
+    from evolve.evolution.traffic import resolve_traffic
+    from evolve.roughness import third_octave_levels
+
+    levels = {}
+    for name, extra in (("hertz", "evolution.curvature_filter=\"none\""),
+                        ("halfspace", "contact.model=\"halfspace\"")):
+        case = _small_case(extra)
+        grid = evolution_grid(case)
+        engine = build_engine(case, grid)
+        cond = resolve_traffic(case)[0]
+        r = initial_profile(case, grid)
+        out = []
+        for k in range(12):
+            wear, _ = engine.passage(r, cond)
+            r = r + 1000.0 * wear
+            if k in (3, 11):
+                out.append(third_octave_levels(r, grid.cell_size,
+                                               wavelength_max=1.5e-3).level_db.max())
+        levels[name] = out
+    assert levels["hertz"][1] > 0.0                           # > 1 um at grid scale
+    assert levels["halfspace"][1] < -55.0                     # < 2 nm: measured -65 dB
+    assert levels["halfspace"][1] - levels["halfspace"][0] < 3.0     # not growing
