@@ -34,6 +34,8 @@ def add_arguments(p) -> None:
                    help="override contact.slip_boundary")
     p.add_argument("--transient-slip", choices=TRANSIENT_SLIPS,
                    help="override contact.transient_slip")
+    p.add_argument("--contact-model", choices=("hertz", "halfspace"),
+                   help="override contact.model (halfspace: exact 2D transient contact)")
     p.add_argument("--steps", type=int, metavar="N",
                    help="wheel steps per wavelength (default: the driver's)")
     p.add_argument("--cells", type=int, metavar="N",
@@ -54,6 +56,8 @@ def run(args) -> int:
         args.overrides.append(f"contact.slip_boundary={args.slip_boundary}")
     if args.transient_slip:
         args.overrides.append(f"contact.transient_slip={args.transient_slip}")
+    if args.contact_model:
+        args.overrides.append(f"contact.model={args.contact_model}")
     case = case_from_args(args)
     wavelength = _positive("--wavelength", args.wavelength)
     amplitude = _positive("--amplitude", case.analysis.roughness_amplitude
@@ -75,7 +79,7 @@ def run(args) -> int:
         _plot(png, case, res, args.phase)
     if args.json:
         print(json.dumps({
-            "case": case.name, "variant": res.variant,
+            "case": case.name, "variant": res.variant, "contact_model": case.contact.model,
             "growth_rate": res.growth_rate, "mean_wear_m": res.mean_wear,
             "wear_harmonic_m": abs(res.wear_harmonic),
             "wavelength_m": wavelength, "amplitude_m": amplitude,
