@@ -97,6 +97,23 @@ def main():
     q_s = best(lambda: passage_wear(half, case.vehicle.wheel_radius, r, 0.0, rough.dx, xq, fq,
                                     periodic=True))
     counts = [w.counts for w in ws]
+    # the time-domain contact filter: equivalent roughness over the profile the passage
+    # samples (from the last wheel's run-in start to the section end, at the static load)
+    from evolve.wear.halfspace import equivalent_roughness
+
+    offs = np.asarray(case.vehicle.wheel_positions) - case.vehicle.wheel_positions[0]
+    lo = -case.timedomain.settle_length - offs[-1] - 0.05
+    sel = (rough.x >= lo) & (rough.x <= 3.05)
+    hsel = np.ascontiguousarray(rough.heights[sel])
+    x_first = float(rough.x[sel][0]) - 0.5 * rough.dx
+    cp = case.contact
+    equivalent_roughness(hsel[:2000], x_first, rough.dx, force=case.vehicle.static_load[0],
+                         e_prime=cp.plane_strain_modulus, half_width=cp.half_width,
+                         wheel_radius=case.vehicle.wheel_radius)
+    t_eq = best(lambda: equivalent_roughness(
+        hsel, x_first, rough.dx, force=case.vehicle.static_load[0],
+        e_prime=cp.plane_strain_modulus, half_width=cp.half_width,
+        wheel_radius=case.vehicle.wheel_radius), repeat=1)
     lines = [
         "# bench_halfspace",
         f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
@@ -113,6 +130,9 @@ def main():
         f"quasistatic path (dl = dx, periodic 3 m, one wheel): hertz "
         f"{1e6 * q_h / n:.2f} us, halfspace {1e6 * q_s / n:.2f} us per step, "
         f"ratio {q_s / q_h:.1f}x",
+        f"equivalent roughness (timedomain.contact_filter = \"halfspace\"), {hsel.size} cells "
+        f"({hsel.size * rough.dx:.1f} m, one load): {t_eq:.3f} s, "
+        f"{1e6 * t_eq / hsel.size:.2f} us per cell",
         "mean wear per wheel (m): hertz " + " ".join(f"{w.wear.mean():.3e}" for w in wh)
         + "; halfspace " + " ".join(f"{w.wear.mean():.3e}" for w in ws),
         "halfspace counts (wheel 1): " + str(counts[0].as_dict()),
