@@ -400,3 +400,19 @@ def test_no_grid_scale_growth_without_a_curvature_filter():
     assert levels["hertz"][1] > 0.0                           # > 1 um at grid scale
     assert levels["halfspace"][1] < -55.0                     # < 2 nm: measured -65 dB
     assert levels["halfspace"][1] - levels["halfspace"][0] < 3.0     # not growing
+
+
+def test_rough_profile_with_loss_and_full_sliding_converges_everywhere():
+    """A force wave through loss of contact and full sliding on a rough rail: every step's
+    active sets converge (no long_patch count) and the wear is finite."""
+    c = contact()
+    rng = np.random.default_rng(1)
+    dx, n = 0.25e-3, 4000
+    r = np.convolve(rng.normal(0, 1, n), np.ones(4) / 4, mode="same")
+    r *= 1e-6 / r.std()
+    xw = 0.1 + np.arange(1400) * 0.6e-3
+    fw = F + 120e3 * np.sin(2 * np.pi * xw / 0.07)
+    w = passage_wear(c, R, r, 0.0, dx, xw, fw)
+    assert w.counts.contact_loss > 0 and w.counts.full_sliding > 0
+    assert w.counts.long_patch == 0 and w.counts.negative_curvature == 0
+    assert np.all(np.isfinite(w.wear)) and np.all(w.wear >= 0)

@@ -58,7 +58,9 @@ stick ``S_i = 0``; slip ``q_i = -mu p_i S_i/|S_i|``. The line traction ``sum q d
 prescribed, ``w`` solved for. Active-set method (TANG): on the stick set ``H`` the system
 ``[A_HH, dl 1; dx 1^T, 0] [q_H; w] = [u^(k-1)_H - A_HS q_S; T - dx sum q_S]`` is solved;
 stick cells whose traction exceeds the bound become slip cells (direction opposite to the
-traction), then slip cells whose slip opposes their assumed direction return to stick.
+traction) and, at the same time, slip cells whose slip opposes their assumed direction
+return to stick (all violators at once; after 20 iterations only the worst of each kind,
+which ends the cycling that can occur near full sliding with a stick zone of a few cells).
 A material cell entering the contact carries no traction from the previous step, so the
 steady state of a constant ``F, Q`` on a smooth rail is Carter's (stick zone ``2a'``,
 ``a'/a = sqrt(1 - Q/(mu F))``, at the leading edge, creepage ``mu a (1 - a'/a)/R``) and is
@@ -124,6 +126,7 @@ from .kernel import (COUNT_CONTACT_LOSS, COUNT_FULL_SLIDING, COUNT_LONG_PATCH,
 #: Default window half-length in smooth-rail Hertz half-lengths at the largest force.
 WINDOW_FACTOR = 2.0
 _MAX_ITER = 200
+_SINGLE_AFTER = 20      # active-set iterations before one change per iteration
 _GAP_TOL = 1e-13          # m: penetration below this is round-off
 
 
@@ -455,12 +458,21 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
                 q[i] = -friction * p[i]
             elif state[i] == 3:
                 q[i] = friction * p[i]
-        if nh == 0:                      # no stick cell left: the most loaded one sticks
-            imax = 0
-            for i in range(n):
-                if p[i] > p[imax]:
-                    imax = i
-            state[imax] = 1
+        if nh == 0:
+            # no stick cell left although |T| < mu P: the cells whose traction opposes T
+            # stick again (else the most loaded one)
+            against = 2 if sgn_t > 0.0 else 3
+            found = False
+            for i in range(lo, hi + 1):
+                if state[i] == against:
+                    state[i] = 1
+                    found = True
+            if not found:
+                imax = lo
+                for i in range(lo, hi + 1):
+                    if p[i] > p[imax]:
+                        imax = i
+                state[imax] = 1
             continue
         tslip = 0.0
         for i in range(lo, hi + 1):
@@ -478,43 +490,58 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
         rhs[nh] = traction - tslip
         _factor_solve(slot, mat, piv, pool_m, pool_p, rhs, nh + 1)
         w = rhs[nh]
-        over = False
+        for a in range(nh):
+            q[idx[a]] = rhs[a]
+        single = it >= _SINGLE_AFTER      # cycling: change one cell per iteration
+        # traction bound of the stick cells
+        worst_o = 0.0
+        io = -1
         for a in range(nh):
             ia = idx[a]
-            q[ia] = rhs[a]
-            if abs(rhs[a]) > friction * p[ia] + qtol:
-                over = True
-        if over:
-            for a in range(nh):
-                ia = idx[a]
-                if abs(q[ia]) > friction * p[ia] + qtol:
-                    state[ia] = 3 if q[ia] > 0.0 else 2     # slip opposes the traction
-            continue
-        # slip directions
+            ex = abs(q[ia]) - friction * p[ia]
+            if ex > qtol and (io < 0 or ex > worst_o):
+                worst_o = ex
+                io = ia
+        # slip directions of the slip cells
         smax = abs(w) * dl
-        for i in range(n):
+        for i in range(lo, hi + 1):
             if state[i] >= 2:
-                slip[i] = w * dl + _displacement(coef, q, i, n) - u_prev[i]
+                slip[i] = w * dl + _disp_range(coef, q, i, lo, hi) - u_prev[i]
                 if abs(slip[i]) > smax:
                     smax = abs(slip[i])
         stol = 1e-10 * smax
-        back = False
-        for i in range(n):
+        worst_s = 0.0
+        iw = -1
+        for i in range(lo, hi + 1):
+            wrong = 0.0
             if state[i] == 2 and slip[i] < -stol:
-                state[i] = 1
-                back = True
+                wrong = -slip[i]
             elif state[i] == 3 and slip[i] > stol:
-                state[i] = 1
-                back = True
-        if back:
-            continue
-        for i in range(n):
-            if state[i] == 1:
-                slip[i] = 0.0
-            elif state[i] == 0:
-                slip[i] = 0.0
-        return w, False, True
-    return w, False, False
+                wrong = slip[i]
+            if wrong > 0.0 and (iw < 0 or wrong > worst_s):
+                worst_s = wrong
+                iw = i
+        if io < 0 and iw < 0:
+            break
+        # both corrections at once (Kalker); all violators, or the worst of each kind
+        if single:
+            if io >= 0:
+                state[io] = 3 if q[io] > 0.0 else 2
+            if iw >= 0:
+                state[iw] = 1
+        else:
+            for i in range(lo, hi + 1):
+                if state[i] >= 2:
+                    if (state[i] == 2 and slip[i] < -stol) or (state[i] == 3 and slip[i] > stol):
+                        state[i] = 1
+                elif state[i] == 1 and abs(q[i]) - friction * p[i] > qtol:
+                    state[i] = 3 if q[i] > 0.0 else 2          # slip opposes the traction
+    else:
+        return w, False, False
+    for i in range(n):
+        if state[i] <= 1:
+            slip[i] = 0.0
+    return w, False, True
 
 
 #: Factor pool slots (contiguous set sizes kept at once, per problem).
