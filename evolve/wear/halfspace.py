@@ -97,9 +97,10 @@ cells the window moved (they belong to the material). The bordered matrices
 depend only on the index differences within the contact (stick) set (Toeplitz), so LU
 factors are kept: those of contiguous sets by size in a small pool (least recently used
 replaced), the last non-contiguous one for a translate of it. A step whose sets were seen
-before costs one triangular solve per iteration, O(n^2), instead of O(n^3). Before the first step a run-in over ``2 x`` the window
-length (or what the grid allows on an open profile) establishes the tangential state
-without depositing wear: on a periodic path it runs over the end of the path, on an open one
+before costs one triangular solve per iteration, O(n^2), instead of O(n^3).
+
+Before the first step a run-in of 5 Hertz half-lengths (or what the grid allows on an open
+profile) establishes the tangential state without depositing wear: on a periodic path it runs over the end of the path, on an open one
 backwards from the first point at its force. Periodic profiles wrap the profile look-up and
 the deposition only: the window cells are distinct material points, so wavelengths shorter
 than the patch are allowed.
@@ -764,11 +765,17 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
             last_state[i] = state[i]
 
 
+#: Run-in before the first path point, in Hertz half-lengths at the largest force.
+RUN_IN = 5.0
+
+
 @njit(cache=True)
 def run_in_steps(force_max, dx, dl, e_prime, half_width, wheel_radius, window_factor):
-    """Run-in steps: two window lengths of rolling."""
+    """Run-in steps: ``RUN_IN`` Hertz half-lengths of rolling (the transient after a
+    sudden traction is within 1 % of Carter after 2.5a, 0.2 % after 3a; G of a sinusoid
+    passage is the same to 4 digits with a run-in of 4a or 12a)."""
     half, _ = window_cells(force_max, dx, e_prime, half_width, wheel_radius, window_factor)
-    return int(math.ceil(4.0 * half / dl)) + 1
+    return int(math.ceil(RUN_IN * half / window_factor / dl)) + 1
 
 
 @njit(cache=True)
