@@ -39,9 +39,10 @@ positive downwards: a dip widens the gap). Gap ``g_i = h_i - delta + sum_j A(i-j
 (``delta`` the approach). Complementarity ``p_i >= 0, g_i >= 0, p_i g_i = 0`` with the load
 ``sum_j p_j dx = P`` prescribed. Solved by Kalker's active-set method (NORM): on the current
 contact set ``I`` the bordered linear system ``[A_II, -1; dx 1^T, 0] [p_I; delta] = [-h_I; P]``
-is solved (dense Gaussian elimination with partial pivoting in a preallocated workspace);
-cells with ``p < 0`` leave the set, then cells with ``g < 0`` join it, until neither
-happens. Several patches and no contact at all (``F <= 0``) are ordinary outcomes.
+is solved (LU with partial pivoting in preallocated workspace, factors reused, see below);
+cells with ``p <= 0`` leave the set, then cells with ``g < 0`` join it, until neither
+happens. The wheel position enters only through ``h``, so any path step ``dl`` works (not
+only whole cells). Several patches and no contact at all (``F <= 0``) are ordinary outcomes.
 
 Tangential problem (Kalker's exact 2D transient rolling)
 --------------------------------------------------------
@@ -63,9 +64,10 @@ return to stick (all violators at once; after 20 iterations only the worst of ea
 which ends the cycling that can occur near full sliding with a stick zone of a few cells).
 A material cell entering the contact carries no traction from the previous step, so the
 steady state of a constant ``F, Q`` on a smooth rail is Carter's (stick zone ``2a'``,
-``a'/a = sqrt(1 - Q/(mu F))``, at the leading edge, creepage ``mu a (1 - a'/a)/R``) and is
-reached after about ``2a`` of rolling; the slip velocity is the exact transient one (no
-quasi-static assumption, memo eq. 10 replaced).
+``a'/a = sqrt(1 - Q/(mu F))``, at the leading edge, creepage ``mu a (1 - a'/a)/R``); after a
+sudden traction it is reached after about ``2a`` of rolling (creepage within 5 % at 2a,
+1 % from 2.5a on). The slip velocity is the exact transient one (no quasi-static
+assumption: memo eq. 10 is replaced, not approximated).
 
 ``|Q| >= mu F`` (transient full sliding): ``q = mu p sign(Q)`` everywhere and ``w`` is the
 smallest creepage for which no cell slips against the traction (continuous with Carter's
@@ -100,8 +102,11 @@ replaced), the last non-contiguous one for a translate of it. A step whose sets 
 before costs one triangular solve per iteration, O(n^2), instead of O(n^3).
 
 Before the first step a run-in of 5 Hertz half-lengths (or what the grid allows on an open
-profile) establishes the tangential state without depositing wear: on a periodic path it runs over the end of the path, on an open one
-backwards from the first point at its force. Periodic profiles wrap the profile look-up and
+profile) establishes the tangential state without depositing wear: on a periodic path it
+runs over the end of the path, on an open one backwards from the first point at its force.
+On a periodic grid use a path step that is not a whole number of cells
+(:func:`path_steps`): with ``dl = dx`` the wheel keeps its position within a cell and the
+discrete contact edges lock. Periodic profiles wrap the profile look-up and
 the deposition only: the window cells are distinct material points, so wavelengths shorter
 than the patch are allowed.
 
