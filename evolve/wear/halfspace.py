@@ -612,6 +612,40 @@ def _shift_int(arr, s):
 
 
 @njit(cache=True)
+def _predict_edges(p, tmp, eps):
+    """Move the contact edges of the warm start ``p`` by ``eps`` cells (|eps| <= 1/2, the
+    patch's motion not covered by the whole-cell shift): each edge's position is
+    extrapolated from ``p^2`` (linear near a Hertzian edge), moved, and the edge cell
+    joins or leaves the set accordingly. Only the set matters to the solver."""
+    n = p.shape[0]
+    for i in range(n):
+        tmp[i] = p[i]
+    for i in range(1, n - 1):
+        if not tmp[i] > 0.0:
+            continue
+        if not tmp[i + 1] > 0.0:                       # right edge
+            t = 0.5
+            if tmp[i - 1] > tmp[i]:
+                t = tmp[i] ** 2 / (tmp[i - 1] ** 2 - tmp[i] ** 2)
+                t = min(max(t, 0.0), 1.0)
+            e = t + eps                                # edge - centre i, in cells
+            if e > 1.0 and not tmp[i + 1] > 0.0:
+                p[i + 1] = 0.5 * tmp[i]
+            elif e < 0.0 and tmp[i - 1] > 0.0:
+                p[i] = 0.0
+        if not tmp[i - 1] > 0.0:                       # left edge
+            t = 0.5
+            if tmp[i + 1] > tmp[i]:
+                t = tmp[i] ** 2 / (tmp[i + 1] ** 2 - tmp[i] ** 2)
+                t = min(max(t, 0.0), 1.0)
+            e = t - eps
+            if e > 1.0:
+                p[i - 1] = 0.5 * tmp[i]
+            elif e < 0.0 and tmp[i + 1] > 0.0:
+                p[i] = 0.0
+
+
+@njit(cache=True)
 def window_cells(force_max, dx, e_prime, half_width, wheel_radius, window_factor):
     """Half-window ``W`` (m) and window size ``N`` (cells) for the largest force."""
     f = force_max if force_max > 0.0 else 1.0
@@ -689,7 +723,8 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
                 q[:] = 0.0
             else:
                 _shift(q, s)
-            sp = s - int(round((xk - xk_prev) / dx))
+            dcell = (xk - xk_prev) / dx
+            sp = s - int(round(dcell))
             if sp != 0:
                 if abs(sp) >= nwin:
                     p[:] = 0.0
@@ -697,6 +732,7 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
                 else:
                     _shift(p, sp)
                     _shift_int(state, sp)
+            _predict_edges(p, h, dcell - round(dcell))
         first = False
         g0_prev = g0
         xk_prev = xk
