@@ -456,14 +456,16 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
     for it in range(_MAX_ITER):
         # slip cells carry their bound
         nh = 0
+        ns = 0
+        top = idx.shape[0] - 1                 # slip cells are listed from the top of idx
         for i in range(lo, hi + 1):
             if state[i] == 1:
                 idx[nh] = i
                 nh += 1
-            elif state[i] == 2:
-                q[i] = -friction * p[i]
-            elif state[i] == 3:
-                q[i] = friction * p[i]
+            elif state[i] >= 2:
+                q[i] = (-friction if state[i] == 2 else friction) * p[i]
+                idx[top - ns] = i
+                ns += 1
         if nh == 0:
             # no stick cell left although |T| < mu P: the cells whose traction opposes T
             # stick again (else the most loaded one)
@@ -492,7 +494,11 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
             return w, False, False
         for a in range(nh):
             ia = idx[a]
-            rhs[a] = u_prev[ia] - _displacement(coef, q, ia, n)
+            v = u_prev[ia]
+            for b in range(ns):
+                j = idx[top - b]
+                v -= coef[abs(ia - j)] * q[j]
+            rhs[a] = v
         rhs[nh] = traction - tslip
         _factor_solve(slot, mat, piv, pool_m, pool_p, rhs, nh + 1)
         w = rhs[nh]
