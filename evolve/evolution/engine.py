@@ -34,6 +34,10 @@ curvature; its side lobes still pass a curvature ``~ A k / a`` that grows with k
 cell-scale roughness still grows. ``patch2`` (default) takes that mean twice (a triangular
 weight over ``[X - 2a, X + 2a]``), which bounds the curvature of short wavelengths by
 ``~ A / a^2``. The wear is deposited on the raw grid either way.
+
+With ``contact.model = "halfspace"`` the kernel solves the contact on the profile itself (a
+patch of any shape, several patches, the exact transient slip), so it is given the raw
+profile and ``curvature_filter`` is not used (recorded as ``none``).
 """
 
 from __future__ import annotations
@@ -94,6 +98,8 @@ class CurvatureFilter:
 
     def __init__(self, case: Case, grid: Grid):
         self.mode = case.evolution.curvature_filter
+        if getattr(case.contact, "model", "hertz") == "halfspace":
+            self.mode = "none"               # the half-space kernel needs the raw profile
         self.times = self.TIMES[self.mode]
         self.grid = grid
         self.half_lengths = static_half_lengths(case)
@@ -143,8 +149,10 @@ class QuasiStaticEngine(PassageEngine):
     """Constant static load per wheel, wear from the micro-slip kernel (module docstring).
 
     The wheel path has ``m = round(section_length / path_step)`` steps of
-    ``dl = section_length / m`` (``evolution.path_step``, default the cell size), contact
-    points ``(k + 1/2) dl``; the speed does not enter the quasi-static wear.
+    ``dl = section_length / m`` (``evolution.path_step``, default the cell size; with
+    ``contact.model = "halfspace"`` about 0.618 cells, ``m`` coprime with the cell count, see
+    :func:`evolve.wear.halfspace.path_steps`), contact points ``(k + 1/2) dl``; the speed
+    does not enter the quasi-static wear.
     """
 
     name = "quasistatic"
@@ -153,6 +161,11 @@ class QuasiStaticEngine(PassageEngine):
         super().__init__(case, grid)
         step = case.evolution.path_step or self.grid.cell_size
         m = max(1, int(round(self.grid.length / step)))
+        if case.evolution.path_step is None and getattr(case.contact, "model", "hertz") == \
+                "halfspace":
+            # an irrational steps/cells ratio (see evolve.wear.halfspace.path_steps)
+            from ..wear.halfspace import path_steps
+            m = int(path_steps(self.grid.n_cells))
         from ..resources import check_memory
 
         check_memory(PATH_BYTES_PER_STEP * m * self.n_wheels, "evolution.path_step",

@@ -1,0 +1,1049 @@
+"""Non-Hertzian 2D rolling contact on an elastic half-space with exact transient tangential
+solution (Kalker), and the wear of one wheel passage from it (numba).
+
+``contact.model = "halfspace"``. The `hertz` kernel (:mod:`evolve.wear.kernel`) is the memo's
+model: a Hertz patch sized from a curvature and a quasi-static slip law. This kernel solves,
+at every wheel step, the 2D (plane strain) normal and tangential contact problems of the two
+bodies on the rail cells themselves, and takes the wear from the frictional work of the
+solution.
+
+Bodies, grid and influence coefficients
+---------------------------------------
+Two identical elastic bodies (E, nu) in plane strain, contact width ``2b`` carrying the
+force ``F`` and traction ``Q``: line load ``P = F/(2b)``, line traction ``T = Q/(2b)``.
+The combined plane-strain modulus is ``E* = E'/2`` (``1/E* = 2 (1 - nu^2)/E``) with
+``E' = E/(1 - nu^2)`` (memo eq. 8).
+
+The grid is the rail cells (``x_j = x0 + (j + 1/2) dx``), i.e. it moves with the rail
+material: a wheel step ``dl`` moves the patch by ``dl/dx`` cells. Pressure ``p`` and traction
+``q`` are piecewise constant over the cells. The surface displacement of a half-space under
+a line load ``f`` is ``-(2 (1 - nu^2)/(pi E)) f ln|x - s|`` (normal load -> normal
+displacement, tangential load -> tangential displacement; Johnson, Contact Mechanics, 2.25),
+plus an arbitrary constant. Integrated over a cell and summed for the two bodies (equal and
+opposite loads), the displacement difference at centre ``i`` due to cell ``j`` is
+
+    A(d) = (4 / (pi E')) [Phi((d - 1/2) dx) - Phi((d + 1/2) dx)],   d = i - j,
+    Phi(t) = t ln|t| - t,
+
+the same (Toeplitz) matrix for the normal and for the tangential problem. For identical
+bodies (quasi-identical, Kalker) the normal pressure causes no tangential displacement
+difference and the tangential traction no normal one: the two problems decouple and the
+normal one is solved first. The additive constant of the 2D log kernel is absorbed by the
+approach (normal) and by the rigid creepage (tangential), both of which are solved for.
+
+Normal problem
+--------------
+Undeformed separation at cell ``i`` with the wheel at ``X_w``:
+``h_i = R_w - sqrt(R_w^2 - (x_i - X_w)^2) + r_i`` (wheel circle plus the raw rail profile, ``r``
+positive downwards: a dip widens the gap). Gap ``g_i = h_i - delta + sum_j A(i-j) p_j``
+(``delta`` the approach). Complementarity ``p_i >= 0, g_i >= 0, p_i g_i = 0`` with the load
+``sum_j p_j dx = P`` prescribed. Solved by Kalker's active-set method (NORM): on the current
+contact set ``I`` the bordered linear system ``[A_II, -1; dx 1^T, 0] [p_I; delta] = [-h_I; P]``
+is solved (LU with partial pivoting in preallocated workspace, factors reused, see below);
+cells with ``p <= 0`` leave the set, then cells with ``g < 0`` join it, until neither
+happens. The wheel position enters only through ``h``, so any path step ``dl`` works (not
+only whole cells). Several patches and no contact at all (``F <= 0``) are ordinary outcomes.
+
+Tangential problem (Kalker's exact 2D transient rolling)
+--------------------------------------------------------
+In the rail frame the contacting particles of both bodies are (to first order in the
+creepage) at rest, so the slip of rail relative to wheel over the step from ``t_(k-1)`` to
+``t_k`` at the material cell ``i`` is
+
+    S_i = w dl + u_i^k - u_i^(k-1),   u_i = sum_j A(i-j) q_j,
+
+``w`` the rigid creepage (rail minus wheel rigid slip per unit rolling distance) and ``u``
+the tangential displacement difference of the material points (traction ``q`` acts on the
+rail, ``-q`` on the wheel). Coulomb's law per cell in contact: ``|q_i| <= mu p_i``;
+stick ``S_i = 0``; slip ``q_i = -mu p_i S_i/|S_i|``. The line traction ``sum q dx = T`` is
+prescribed, ``w`` solved for. Active-set method (TANG): on the stick set ``H`` the system
+``[A_HH, dl 1; dx 1^T, 0] [q_H; w] = [u^(k-1)_H - A_HS q_S; T - dx sum q_S]`` is solved;
+stick cells whose traction exceeds the bound become slip cells (direction opposite to the
+traction) and, at the same time, slip cells whose slip opposes their assumed direction
+return to stick (all violators at once; after 20 iterations only the worst of each kind,
+which ends the cycling that can occur near full sliding with a stick zone of a few cells).
+A material cell entering the contact carries no traction from the previous step, so the
+steady state of a constant ``F, Q`` on a smooth rail is Carter's (stick zone ``2a'``,
+``a'/a = sqrt(1 - Q/(mu F))``, at the leading edge, creepage ``mu a (1 - a'/a)/R``); after a
+sudden traction it is reached after about ``2a`` of rolling (creepage within 5 % at 2a,
+1 % from 2.5a on). The slip velocity is the exact transient one (no quasi-static
+assumption: memo eq. 10 is replaced, not approximated).
+
+``|Q| >= mu F`` (transient full sliding): ``q = mu p sign(Q)`` everywhere and ``w`` is the
+smallest creepage for which no cell slips against the traction (continuous with Carter's
+creepage at the onset); counted.
+
+Wear
+----
+The frictional work per unit area of cell ``i`` over the step is ``int q dS`` (``mu p |s| dt``
+of memo eqs. 18-20), evaluated with the trapezoidal traction ``|(q_i^k + q_i^(k-1))/2 S_i|``
+(0 in stick; cells that leave the contact during the step included). The wear depth added
+to ``r_i`` is ``K/rho`` times it (the same sign and units as :mod:`evolve.wear.kernel`),
+deposited on the material cell itself: conservative, the sum of the deposits times ``dx``
+is the frictional work times ``K/rho``. The trapezoidal form makes the discrete energy
+balance exact: summed over the cells, ``sum (q^k + q^(k-1))/2 S dx = (T^k + T^(k-1))/2 w dl
++ E^k - E^(k-1)`` (``E = q.A q/2`` the stored elastic energy; ``A`` symmetric), so in a
+steady state the wear per unit rolling distance is ``(K/rho) T |w|`` (the creep-force power)
+as in the continuous problem. The end-of-step traction alone (``|q^k S|``) would lose
+``dq.A dq/2`` per step, an O(dx) deficit (5 % at a/25). The tractions themselves are
+implicit in time (end of the step), as in Kalker's scheme.
+
+Path, window and warm start
+---------------------------
+Each step solves on a window of ``N`` cells centred on the wheel, half-length
+``window_factor`` times the smooth-rail Hertz half-length at the largest force of the path
+(default 2: a crest must rise some 100 um above the smooth contact to touch outside it).
+The previous step's pressure and stick/slip states, moved with the wheel to the nearest
+cell, start the next solve (warm start), while the tractions are shifted by the number of
+cells the window moved (they belong to the material). The bordered matrices
+depend only on the index differences within the contact (stick) set (Toeplitz), so LU
+factors are kept: those of contiguous sets by size in a small pool (least recently used
+replaced), the last non-contiguous one for a translate of it. A step whose sets were seen
+before costs one triangular solve per iteration, O(n^2), instead of O(n^3).
+
+Before the first step a run-in of 5 Hertz half-lengths (or what the grid allows on an open
+profile) establishes the tangential state without depositing wear: on a periodic path it
+runs over the end of the path, on an open one backwards from the first point at its force.
+On a periodic grid use a path step that is not a whole number of cells
+(:func:`path_steps`): with ``dl = dx`` the wheel keeps its position within a cell and the
+discrete contact edges lock. Periodic profiles wrap the profile look-up and
+the deposition only: the window cells are distinct material points, so wavelengths shorter
+than the patch are allowed.
+
+Edge regimes (counts, ``evolve.wear.kernel.COUNT_*`` slots; never NaN)
+----------------------------------------------------------------------
+``contact_loss``: ``F <= 0`` (no contact, tractions reset); ``full_sliding``: ``|Q| >= mu F``;
+``long_patch``: the contact reaches the first or last cell of the window or of an open grid
+(the solution is truncated there), or an active-set iteration hit its limit;
+``slip_reversal``: slip of both signs in the patch (informative); ``negative_curvature`` is
+not used (a non-Hertzian patch is an ordinary outcome here).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .kernel import (COUNT_CONTACT_LOSS, COUNT_FULL_SLIDING, COUNT_LONG_PATCH,
+                     COUNT_SLIP_REVERSAL, COUNT_STEPS, N_COUNTS, harmonic, growth_rate)
+
+#: Default window half-length in smooth-rail Hertz half-lengths at the largest force.
+WINDOW_FACTOR = 2.0
+_MAX_ITER = 200
+_SINGLE_AFTER = 20      # active-set iterations before one change per iteration
+_GAP_TOL = 1e-13          # m: penetration below this is round-off
+
+
+@njit(cache=True)
+def influence(n, dx, e_prime):
+    """``A(d)``, ``d = 0 .. n-1`` (m/Pa): displacement difference at a cell centre due to
+    unit pressure (or traction) on a cell ``d`` cells away (module notes)."""
+    out = np.empty(n)
+    c = 4.0 / (math.pi * e_prime)
+    for d in range(n):
+        t1 = (d - 0.5) * dx
+        t2 = (d + 0.5) * dx
+        p1 = t1 * math.log(abs(t1)) - t1
+        p2 = t2 * math.log(abs(t2)) - t2
+        out[d] = c * (p1 - p2)
+    return out
+
+
+@njit(cache=True)
+def _lu(m, piv, n):
+    """LU factorisation of ``m[:n, :n]`` in place (partial pivoting, ``piv`` row swaps).
+    Returns False for a singular matrix."""
+    for k in range(n):
+        p = k
+        big = abs(m[k, k])
+        for i in range(k + 1, n):
+            v = abs(m[i, k])
+            if v > big:
+                big = v
+                p = i
+        piv[k] = p
+        if big == 0.0:
+            return False
+        if p != k:
+            for j in range(n):
+                tmp = m[k, j]
+                m[k, j] = m[p, j]
+                m[p, j] = tmp
+        inv = 1.0 / m[k, k]
+        for i in range(k + 1, n):
+            f = m[i, k] * inv
+            m[i, k] = f
+            if f != 0.0:
+                for j in range(k + 1, n):
+                    m[i, j] -= f * m[k, j]
+    return True
+
+
+@njit(cache=True)
+def _lu_solve(m, piv, b, n):
+    """Solve with the factors of :func:`_lu`; ``b`` is overwritten by the solution."""
+    for k in range(n):
+        p = piv[k]
+        if p != k:
+            tmp = b[k]
+            b[k] = b[p]
+            b[p] = tmp
+    for i in range(1, n):
+        s = b[i]
+        for j in range(i):
+            s -= m[i, j] * b[j]
+        b[i] = s
+    for k in range(n - 1, -1, -1):
+        s = b[k]
+        for j in range(k + 1, n):
+            s -= m[k, j] * b[j]
+        b[k] = s / m[k, k]
+
+
+@njit(cache=True)
+def _same_pattern(idx, na, cache):
+    """Is ``idx[:na]`` a translate of the cached set (``cache[0]`` its size)? The bordered
+    matrices depend on the differences of the indices only (Toeplitz), so its factors can
+    be reused."""
+    if cache[0] != na or na == 0:
+        return False
+    base = idx[0] - cache[1]
+    for a in range(na):
+        if idx[a] - cache[1 + a] != base:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _remember(idx, na, cache):
+    cache[0] = na
+    for a in range(na):
+        cache[1 + a] = idx[a]
+
+
+@njit(cache=True)
+def _factor(idx, na, col, dx, coef, mat, piv, cache, pool_m, pool_p, pool_key, pool_age):
+    """Factors of the bordered matrix ``[A_II, col 1; dx 1^T, 0]`` of the set ``idx[:na]``.
+
+    Contiguous sets: from the pool (``pool_key`` their size; least recently used slot
+    replaced), computed once per size. Others: ``mat`` (reused if a translate of the last).
+    Returns the pool slot, ``-1`` for ``mat``, ``-2`` for a singular matrix.
+    """
+    pool_age[0] += 1
+    if idx[na - 1] - idx[0] == na - 1:
+        k = pool_key.shape[0]
+        old = 1
+        for slot in range(1, k):
+            if pool_key[slot] == na:
+                pool_age[slot] = pool_age[0]
+                return slot
+            if pool_age[slot] < pool_age[old]:
+                old = slot
+        m = pool_m[old]
+        for a in range(na):
+            for b in range(na):
+                m[a, b] = coef[abs(a - b)]
+            m[a, na] = col
+            m[na, a] = dx
+        m[na, na] = 0.0
+        pool_age[old] = pool_age[0]
+        if not _lu(m, pool_p[old], na + 1):
+            pool_key[old] = -1
+            return -2
+        pool_key[old] = na
+        return old
+    if _same_pattern(idx, na, cache):
+        return -1
+    for a in range(na):
+        ia = idx[a]
+        for b in range(na):
+            mat[a, b] = coef[abs(ia - idx[b])]
+        mat[a, na] = col
+        mat[na, a] = dx
+    mat[na, na] = 0.0
+    if not _lu(mat, piv, na + 1):
+        cache[0] = 0
+        return -2
+    _remember(idx, na, cache)
+    return -1
+
+
+@njit(cache=True)
+def _factor_solve(slot, mat, piv, pool_m, pool_p, b, n):
+    if slot >= 0:
+        _lu_solve(pool_m[slot], pool_p[slot], b, n)
+    else:
+        _lu_solve(mat, piv, b, n)
+
+
+@njit(cache=True)
+def normal_solve(h, valid, coef, dx, load, guess_cells, p, mat, rhs, idx, piv, cache, pool_m,
+                 pool_p, pool_key, pool_age):
+    """Normal contact on one window (module notes, NORM).
+
+    ``h[N]`` separation (m), ``valid[N]`` cells that exist, ``coef`` influence coefficients,
+    ``load`` line load P (N/m) > 0, ``p[N]`` pressure (Pa): warm start in, solution out
+    (a cell with ``p > 0`` starts in the contact set; with none, the cells within
+    ``guess_cells`` of the smallest ``h``). ``mat, rhs, idx, piv``: workspace of ``N + 1``;
+    ``mat`` keeps the factors of the last non-contiguous contact set, ``cache`` (``N + 2``
+    integers, size 0 to start afresh) that set, so a translate of it reuses them; the pool
+    (:func:`new_pool`) keeps the factors of contiguous sets by size.
+    Returns ``(delta, iterations, converged)``.
+    """
+    n = h.shape[0]
+    nact = 0
+    for i in range(n):
+        if p[i] > 0.0 and valid[i]:
+            nact += 1
+        else:
+            p[i] = 0.0
+    if nact == 0:
+        imin = -1
+        hmin = 0.0
+        for i in range(n):
+            if valid[i] and (imin < 0 or h[i] < hmin):
+                imin = i
+                hmin = h[i]
+        if imin < 0:
+            return 0.0, 0, False
+        for i in range(max(0, imin - guess_cells), min(n, imin + guess_cells + 1)):
+            if valid[i]:
+                p[i] = 1.0
+    delta = 0.0
+    for it in range(1, _MAX_ITER + 1):
+        na = 0
+        for i in range(n):
+            if p[i] > 0.0:
+                idx[na] = i
+                na += 1
+        if na == 0:                      # everything removed: restart from the minimum
+            imin = -1
+            hmin = 0.0
+            for i in range(n):
+                if valid[i] and (imin < 0 or h[i] < hmin):
+                    imin = i
+                    hmin = h[i]
+            idx[0] = imin
+            na = 1
+        slot = _factor(idx, na, -1.0, dx, coef, mat, piv, cache, pool_m, pool_p, pool_key,
+                       pool_age)
+        if slot == -2:
+            return delta, it, False
+        for a in range(na):
+            rhs[a] = -h[idx[a]]
+        rhs[na] = load
+        _factor_solve(slot, mat, piv, pool_m, pool_p, rhs, na + 1)
+        delta = rhs[na]
+        neg = False
+        for a in range(na):
+            v = rhs[a]
+            if v <= 0.0:
+                neg = True
+                p[idx[a]] = 0.0
+            else:
+                p[idx[a]] = v
+        if neg:
+            continue
+        added = False
+        for i in range(n):
+            if valid[i] and not p[i] > 0.0:
+                g = h[i] - delta
+                for a in range(na):
+                    g += coef[abs(i - idx[a])] * rhs[a]
+                if g < -_GAP_TOL:
+                    p[i] = 1.0           # joins the set; value from the next solve
+                    added = True
+        if not added:
+            return delta, it, True
+    return delta, _MAX_ITER, False
+
+
+@njit(cache=True)
+def _displacement(coef, q, i, n):
+    s = 0.0
+    for j in range(n):
+        if q[j] != 0.0:
+            s += coef[abs(i - j)] * q[j]
+    return s
+
+
+@njit(cache=True, inline="always")
+def _disp_range(coef, q, i, lo, hi):
+    s = 0.0
+    for j in range(lo, hi + 1):
+        s += coef[abs(i - j)] * q[j]
+    return s
+
+
+@njit(cache=True)
+def u_prev_all(coef, q_prev, i, n):
+    """Displacement difference at cell ``i`` of the previous step's traction."""
+    return _displacement(coef, q_prev, i, n)
+
+
+@njit(cache=True)
+def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip, u_prev,
+                     mat, rhs, idx, piv, cache, pool_m, pool_p, pool_key, pool_age):
+    """Transient tangential contact on one window (module notes, TANG).
+
+    ``p[N]`` pressure (Pa), ``q_prev[N]`` traction of the previous step on the same material
+    cells (Pa), ``traction`` line traction T (N/m), ``friction`` mu. Out: ``q[N]`` traction,
+    ``slip[N]`` slip S over the step (m), ``state[N]`` 0 no contact, 1 stick, 2 slip with
+    S > 0, 3 slip with S < 0 (in: the warm-start states, stick for new contact cells).
+    ``u_prev, mat, rhs, idx, piv, cache`` and the pool: workspace (factor reuse as in
+    :func:`normal_solve`; ``dl`` must not change while they are kept).
+    Returns ``(w, full_sliding, converged)``.
+    """
+    n = p.shape[0]
+    pmax = 0.0
+    total = 0.0
+    for i in range(n):
+        if p[i] > 0.0:
+            total += p[i] * dx
+            if p[i] > pmax:
+                pmax = p[i]
+            if state[i] == 0:
+                state[i] = 1
+        else:
+            state[i] = 0
+            q[i] = 0.0
+            slip[i] = 0.0
+    if total <= 0.0:
+        return 0.0, False, True
+    # loops run over the contact range [lo, hi] (q = 0 outside) and the previous traction's
+    lo = 0
+    while not p[lo] > 0.0:
+        lo += 1
+    hi = n - 1
+    while not p[hi] > 0.0:
+        hi -= 1
+    plo = 0
+    while plo < n and q_prev[plo] == 0.0:
+        plo += 1
+    phi = n - 1
+    while phi >= 0 and q_prev[phi] == 0.0:
+        phi -= 1
+    for i in range(n):
+        if p[i] > 0.0:
+            u_prev[i] = _disp_range(coef, q_prev, i, plo, phi)
+        else:
+            u_prev[i] = 0.0
+    sgn_t = 1.0 if traction >= 0.0 else -1.0
+    if abs(traction) >= friction * total:
+        # full sliding: q = mu p sign(T), slip opposite to the traction
+        for i in range(n):
+            q[i] = sgn_t * friction * p[i] if p[i] > 0.0 else 0.0
+        sigma = -sgn_t
+        worst = 0.0
+        first = True
+        for i in range(n):
+            if p[i] > 0.0:
+                du = _disp_range(coef, q, i, lo, hi) - u_prev[i]
+                v = sigma * du
+                if first or v < worst:
+                    worst = v
+                    first = False
+        w = -sigma * worst / dl
+        for i in range(n):
+            if p[i] > 0.0:
+                slip[i] = w * dl + _disp_range(coef, q, i, lo, hi) - u_prev[i]
+                state[i] = 2 if slip[i] >= 0.0 else 3
+        return w, True, True
+    w = 0.0
+    qtol = 1e-12 * friction * pmax
+    for it in range(_MAX_ITER):
+        # slip cells carry their bound
+        nh = 0
+        ns = 0
+        top = idx.shape[0] - 1                 # slip cells are listed from the top of idx
+        for i in range(lo, hi + 1):
+            if state[i] == 1:
+                idx[nh] = i
+                nh += 1
+            elif state[i] >= 2:
+                q[i] = (-friction if state[i] == 2 else friction) * p[i]
+                idx[top - ns] = i
+                ns += 1
+        if nh == 0:
+            # no stick cell left although |T| < mu P: the cells whose traction opposes T
+            # stick again (else the most loaded one)
+            against = 2 if sgn_t > 0.0 else 3
+            found = False
+            for i in range(lo, hi + 1):
+                if state[i] == against:
+                    state[i] = 1
+                    found = True
+            if not found:
+                imax = lo
+                for i in range(lo, hi + 1):
+                    if p[i] > p[imax]:
+                        imax = i
+                state[imax] = 1
+            continue
+        tslip = 0.0
+        for i in range(lo, hi + 1):
+            if state[i] >= 2:
+                tslip += q[i] * dx
+            elif state[i] == 1:
+                q[i] = 0.0
+        slot = _factor(idx, nh, dl, dx, coef, mat, piv, cache, pool_m, pool_p, pool_key,
+                       pool_age)
+        if slot == -2:
+            return w, False, False
+        for a in range(nh):
+            ia = idx[a]
+            v = u_prev[ia]
+            for b in range(ns):
+                j = idx[top - b]
+                v -= coef[abs(ia - j)] * q[j]
+            rhs[a] = v
+        rhs[nh] = traction - tslip
+        _factor_solve(slot, mat, piv, pool_m, pool_p, rhs, nh + 1)
+        w = rhs[nh]
+        for a in range(nh):
+            q[idx[a]] = rhs[a]
+        single = it >= _SINGLE_AFTER      # cycling: change one cell per iteration
+        # traction bound of the stick cells
+        worst_o = 0.0
+        io = -1
+        for a in range(nh):
+            ia = idx[a]
+            ex = abs(q[ia]) - friction * p[ia]
+            if ex > qtol and (io < 0 or ex > worst_o):
+                worst_o = ex
+                io = ia
+        # slip directions of the slip cells
+        smax = abs(w) * dl
+        for i in range(lo, hi + 1):
+            if state[i] >= 2:
+                slip[i] = w * dl + _disp_range(coef, q, i, lo, hi) - u_prev[i]
+                if abs(slip[i]) > smax:
+                    smax = abs(slip[i])
+        stol = 1e-10 * smax
+        worst_s = 0.0
+        iw = -1
+        for i in range(lo, hi + 1):
+            wrong = 0.0
+            if state[i] == 2 and slip[i] < -stol:
+                wrong = -slip[i]
+            elif state[i] == 3 and slip[i] > stol:
+                wrong = slip[i]
+            if wrong > 0.0 and (iw < 0 or wrong > worst_s):
+                worst_s = wrong
+                iw = i
+        if io < 0 and iw < 0:
+            break
+        # both corrections at once (Kalker); all violators, or the worst of each kind
+        if single:
+            if io >= 0:
+                state[io] = 3 if q[io] > 0.0 else 2
+            if iw >= 0:
+                state[iw] = 1
+        else:
+            for i in range(lo, hi + 1):
+                if state[i] >= 2:
+                    if (state[i] == 2 and slip[i] < -stol) or (state[i] == 3 and slip[i] > stol):
+                        state[i] = 1
+                elif state[i] == 1 and abs(q[i]) - friction * p[i] > qtol:
+                    state[i] = 3 if q[i] > 0.0 else 2          # slip opposes the traction
+    else:
+        return w, False, False
+    for i in range(n):
+        if state[i] <= 1:
+            slip[i] = 0.0
+    return w, False, True
+
+
+#: Factor pool slots (contiguous set sizes kept at once, per problem).
+POOL_SLOTS = 32
+
+
+@njit(cache=True)
+def new_pool(nwin):
+    """Factor pool for windows of ``nwin`` cells: ``(matrices, pivots, keys, ages)``; slot 0
+    of ``ages`` is the clock, keys -1 mark empty slots (slot 0 unused)."""
+    k = POOL_SLOTS + 1
+    keys = np.full(k, -1, dtype=np.int64)
+    return (np.zeros((k, nwin + 1, nwin + 1)), np.zeros((k, nwin + 1), dtype=np.int64),
+            keys, np.zeros(k, dtype=np.int64))
+
+
+@njit(cache=True)
+def _separation(r, x0, dx, periodic, g0, xk, radius, h, valid):
+    """Window separation ``h`` (wheel circle + raw profile) and valid cells."""
+    nr = r.shape[0]
+    for i in range(h.shape[0]):
+        g = g0 + i
+        if periodic:
+            ok = True
+            gr = g % nr
+        else:
+            ok = 0 <= g < nr
+            gr = g
+        xr = x0 + (g + 0.5) * dx - xk
+        if ok and abs(xr) < radius:
+            valid[i] = True
+            h[i] = xr * xr / (radius + math.sqrt(radius * radius - xr * xr)) + r[gr]
+        else:
+            valid[i] = False
+            h[i] = 0.0
+
+
+@njit(cache=True)
+def _shift(arr, s):
+    n = arr.shape[0]
+    if s == 0:
+        return
+    if s > 0:
+        for i in range(n):
+            arr[i] = arr[i + s] if i + s < n else 0.0
+    else:
+        for i in range(n - 1, -1, -1):
+            arr[i] = arr[i + s] if i + s >= 0 else 0.0
+
+
+@njit(cache=True)
+def _shift_int(arr, s):
+    n = arr.shape[0]
+    if s == 0:
+        return
+    if s > 0:
+        for i in range(n):
+            arr[i] = arr[i + s] if i + s < n else 0
+    else:
+        for i in range(n - 1, -1, -1):
+            arr[i] = arr[i + s] if i + s >= 0 else 0
+
+
+@njit(cache=True)
+def _predict_edges(p, tmp, eps):
+    """Move the contact edges of the warm start ``p`` by ``eps`` cells (|eps| <= 1/2, the
+    patch's motion not covered by the whole-cell shift): each edge's position is
+    extrapolated from ``p^2`` (linear near a Hertzian edge), moved, and the edge cell
+    joins or leaves the set accordingly. Only the set matters to the solver."""
+    n = p.shape[0]
+    for i in range(n):
+        tmp[i] = p[i]
+    for i in range(1, n - 1):
+        if not tmp[i] > 0.0:
+            continue
+        if not tmp[i + 1] > 0.0:                       # right edge
+            t = 0.5
+            if tmp[i - 1] > tmp[i]:
+                t = tmp[i] ** 2 / (tmp[i - 1] ** 2 - tmp[i] ** 2)
+                t = min(max(t, 0.0), 1.0)
+            e = t + eps                                # edge - centre i, in cells
+            if e > 1.0 and not tmp[i + 1] > 0.0:
+                p[i + 1] = 0.5 * tmp[i]
+            elif e < 0.0 and tmp[i - 1] > 0.0:
+                p[i] = 0.0
+        if not tmp[i - 1] > 0.0:                       # left edge
+            t = 0.5
+            if tmp[i + 1] > tmp[i]:
+                t = tmp[i] ** 2 / (tmp[i + 1] ** 2 - tmp[i] ** 2)
+                t = min(max(t, 0.0), 1.0)
+            e = t - eps
+            if e > 1.0:
+                p[i - 1] = 0.5 * tmp[i]
+            elif e < 0.0 and tmp[i + 1] > 0.0:
+                p[i] = 0.0
+
+
+@njit(cache=True)
+def window_cells(force_max, dx, e_prime, half_width, wheel_radius, window_factor):
+    """Half-window ``W`` (m) and window size ``N`` (cells) for the largest force."""
+    f = force_max if force_max > 0.0 else 1.0
+    a = math.sqrt(4.0 * f * wheel_radius / (math.pi * half_width * e_prime))
+    half = window_factor * a
+    return half, 2 * int(math.ceil(half / dx)) + 2
+
+
+@njit(cache=True)
+def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_width,
+         wheel_radius, wear_factor, window_factor, n_run, out, counts, rec_creep,
+         rec_approach, last_x, last_p, last_q, last_state):
+    """One wheel passage over the rail cells ``r`` (the solver loop, allocation-free).
+
+    As :func:`deposit_passage`, plus: ``n_run`` run-in steps before ``xw[0]`` (no wear;
+    periodic: the last ``n_run`` path points, open: points ``xw[0] - k dl`` at
+    ``force[0]``; clipped to the grid); ``rec_creep, rec_approach`` (length ``len(xw)`` or
+    0) receive the creepage ``w`` (1) and the approach (m, up to the log kernel's constant)
+    per step; ``last_*`` (window length ``N``, or 0) the cell centres, pressure, traction and
+    state of the last step.
+    """
+    m = xw.shape[0]
+    fmax = 0.0
+    for k in range(m):
+        if force[k] > fmax:
+            fmax = force[k]
+    half, nwin = window_cells(fmax, dx, e_prime, half_width, wheel_radius, window_factor)
+    coef = influence(nwin, dx, e_prime)
+    h = np.zeros(nwin)
+    valid = np.zeros(nwin, dtype=np.bool_)
+    p = np.zeros(nwin)
+    q = np.zeros(nwin)
+    q_prev = np.zeros(nwin)
+    slip = np.zeros(nwin)
+    u_prev = np.zeros(nwin)
+    state = np.zeros(nwin, dtype=np.int64)
+    pm_n, pp_n, pk_n, pa_n = new_pool(nwin)
+    pm_t, pp_t, pk_t, pa_t = new_pool(nwin)
+    mat_n = np.zeros((nwin + 1, nwin + 1))
+    mat_t = np.zeros((nwin + 1, nwin + 1))
+    piv_n = np.zeros(nwin + 1, dtype=np.int64)
+    piv_t = np.zeros(nwin + 1, dtype=np.int64)
+    cache_n = np.zeros(nwin + 2, dtype=np.int64)
+    cache_t = np.zeros(nwin + 2, dtype=np.int64)
+    rhs = np.zeros(nwin + 1)
+    idx = np.zeros(nwin + 1, dtype=np.int64)
+    nr = r.shape[0]
+    line_t = traction / (2.0 * half_width)
+    if not periodic:
+        # run-in only over windows that lie on the grid
+        room = int(math.floor((xw[0] - half - x0) / dl)) if m > 0 else 0
+        if room < n_run:
+            n_run = max(room, 0)
+    if periodic and n_run > m:
+        n_run = m
+    g0_prev = 0
+    xk_prev = 0.0
+    first = True
+    for kk in range(-n_run, m):
+        if kk >= 0:
+            xk = xw[kk]
+            fk = force[kk]
+        elif periodic:
+            xk = xw[kk + m] - m * dl
+            fk = force[kk + m]
+        else:
+            xk = xw[0] + kk * dl
+            fk = force[0]
+        g0 = int(math.floor((xk - half - x0) / dx))
+        if not first:
+            s = g0 - g0_prev
+            # tractions move with the material; pressure and stick/slip states (the warm
+            # start) with the wheel, to the nearest cell
+            if abs(s) >= nwin:
+                q[:] = 0.0
+            else:
+                _shift(q, s)
+            dcell = (xk - xk_prev) / dx
+            sp = s - int(round(dcell))
+            if sp != 0:
+                if abs(sp) >= nwin:
+                    p[:] = 0.0
+                    state[:] = 0
+                else:
+                    _shift(p, sp)
+                    _shift_int(state, sp)
+            _predict_edges(p, h, dcell - round(dcell))
+        first = False
+        g0_prev = g0
+        xk_prev = xk
+        if kk >= 0:
+            counts[COUNT_STEPS] += 1
+        if not fk > 0.0:
+            p[:] = 0.0
+            q[:] = 0.0
+            state[:] = 0
+            if kk >= 0:
+                counts[COUNT_CONTACT_LOSS] += 1
+                if rec_creep.shape[0] > 0:
+                    rec_creep[kk] = 0.0
+                    rec_approach[kk] = 0.0
+            continue
+        _separation(r, x0, dx, periodic, g0, xk, wheel_radius, h, valid)
+        a_h = math.sqrt(4.0 * fk * wheel_radius / (math.pi * half_width * e_prime))
+        guess = int(a_h / dx) + 1
+        for i in range(nwin):
+            q_prev[i] = q[i]
+        delta, _, ok_n = normal_solve(h, valid, coef, dx, fk / (2.0 * half_width), guess,
+                                      p, mat_n, rhs, idx, piv_n, cache_n, pm_n, pp_n, pk_n,
+                                      pa_n)
+        edge = not ok_n
+        for i in range(nwin):
+            if p[i] > 0.0:
+                if i == 0 or i == nwin - 1 or not valid[i - 1] or not valid[i + 1]:
+                    edge = True
+        w, full, ok_t = tangential_solve(p, q_prev, coef, dx, dl, line_t, friction, q, state,
+                                         slip, u_prev, mat_t, rhs, idx, piv_t, cache_t, pm_t,
+                                         pp_t, pk_t, pa_t)
+        if not ok_t:
+            edge = True
+        if kk < 0:
+            continue
+        if rec_creep.shape[0] > 0:
+            rec_creep[kk] = w
+            rec_approach[kk] = delta
+        if edge:
+            counts[COUNT_LONG_PATCH] += 1
+        if full:
+            counts[COUNT_FULL_SLIDING] += 1
+        pos = False
+        negs = False
+        for i in range(nwin):
+            if state[i] >= 2:
+                if state[i] == 2:
+                    pos = True
+                else:
+                    negs = True
+                s_i = slip[i]
+            elif state[i] == 0 and q_prev[i] != 0.0:
+                # left the contact during the step: its traction falls to 0 while it slips
+                s_i = w * dl + _displacement(coef, q, i, nwin) - u_prev_all(coef, q_prev, i,
+                                                                               nwin)
+            else:
+                continue
+            dep = wear_factor * abs(0.5 * (q[i] + q_prev[i]) * s_i)
+            g = g0 + i
+            if periodic:
+                out[g % nr] += dep
+            elif 0 <= g < nr:
+                out[g] += dep
+        if pos and negs:
+            counts[COUNT_SLIP_REVERSAL] += 1
+    if last_p.shape[0] == nwin:
+        for i in range(nwin):
+            last_x[i] = x0 + (g0_prev + i + 0.5) * dx
+            last_p[i] = p[i]
+            last_q[i] = q[i]
+            last_state[i] = state[i]
+
+
+#: Run-in before the first path point, in Hertz half-lengths at the largest force.
+RUN_IN = 5.0
+
+
+@njit(cache=True)
+def run_in_steps(force_max, dx, dl, e_prime, half_width, wheel_radius, window_factor):
+    """Run-in steps: ``RUN_IN`` Hertz half-lengths of rolling (the transient after a
+    sudden traction is within 1 % of Carter after 2.5a, 0.2 % after 3a; G of a sinusoid
+    passage is the same to 4 digits with a run-in of 4a or 12a)."""
+    half, _ = window_cells(force_max, dx, e_prime, half_width, wheel_radius, window_factor)
+    return int(math.ceil(RUN_IN * half / window_factor / dl)) + 1
+
+
+@njit(cache=True)
+def deposit_passage(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime,
+                    half_width, wheel_radius, wear_factor, window_factor, out, counts):
+    """Add the wear depth of one wheel passage to ``out`` (half-space contact).
+
+    Arguments as :func:`evolve.wear.kernel.deposit_passage` (without the variant codes),
+    ``r`` the raw profile, plus ``window_factor`` (see the module notes).
+    """
+    fmax = 0.0
+    for k in range(force.shape[0]):
+        fmax = max(fmax, force[k])
+    n_run = run_in_steps(fmax, dx, dl, e_prime, half_width, wheel_radius, window_factor)
+    empty = np.zeros(0)
+    roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_width,
+         wheel_radius, wear_factor, window_factor, n_run, out, counts, empty, empty, empty,
+         empty, empty, np.zeros(0, dtype=np.int64))
+
+
+# -- periodic sinusoid passage (memo section 4.1) -----------------------------------------
+
+@njit(cache=True)
+def sinusoid_wear(wavelength, amplitude, static_force, force_amplitude, phase, n_cells,
+                  n_steps, traction, friction, e_prime, half_width, wheel_radius, wear_factor,
+                  window_factor, wear, counts):
+    """Wear (m per cell) of one passage over one period of ``r = Delta sin(kX)``
+    (``n_cells`` cells, ``n_steps`` wheel steps, see :func:`path_steps`)."""
+    k = 2.0 * math.pi / wavelength
+    dx = wavelength / n_cells
+    dl = wavelength / n_steps
+    r = np.empty(n_cells)
+    for j in range(n_cells):
+        r[j] = amplitude * math.sin(k * (j + 0.5) * dx)
+    xw = np.empty(n_steps)
+    force = np.empty(n_steps)
+    for j in range(n_steps):
+        xw[j] = (j + 0.5) * dl
+        force[j] = static_force + force_amplitude * math.sin(k * xw[j] - phase)
+    deposit_passage(r, 0.0, dx, True, xw, force, dl, traction, friction, e_prime, half_width,
+                    wheel_radius, wear_factor, window_factor, wear, counts)
+
+
+@njit(cache=True, parallel=True)
+def growth_batch(wavelength, amplitude, static_force, force_amplitude, phase, n_cells,
+                 n_steps, traction, friction, e_prime, half_width, wheel_radius, wear_factor,
+                 window_factor, growth, mean_wear, harmonic_out, counts):
+    """Batched :func:`sinusoid_wear` and G (as :func:`evolve.wear.kernel.growth_batch`)."""
+    for i in prange(wavelength.shape[0]):
+        wear = np.zeros(n_cells[i])
+        sinusoid_wear(wavelength[i], amplitude[i], static_force[i], force_amplitude[i],
+                      phase[i], n_cells[i], n_steps[i], traction, friction, e_prime,
+                      half_width,
+                      wheel_radius, wear_factor, window_factor, wear, counts[i])
+        hm = harmonic(wear, wavelength[i], wavelength[i])
+        harmonic_out[i] = hm
+        growth[i] = growth_rate(hm, amplitude[i])
+        mean_wear[i] = wear.mean()
+
+
+#: Target cell size of the sinusoid driver (m): about a/25 at 100 kN.
+SINUSOID_CELL = 0.25e-3
+#: Fewest cells per wavelength of the sinusoid driver.
+SINUSOID_MIN_CELLS = 96
+
+
+#: Wheel steps per cell of a path on a periodic grid (the golden ratio, see path_steps).
+STEPS_PER_CELL = (1.0 + 5.0 ** 0.5) / 2.0
+
+
+def sinusoid_cells(wavelength, cell_size=None, min_cells=None):
+    """Cells per wavelength of the half-space sinusoid driver (int64)."""
+    wl = np.asarray(wavelength, dtype=float)
+    h = float(cell_size or SINUSOID_CELL)
+    nmin = int(min_cells or SINUSOID_MIN_CELLS)
+    return np.maximum(np.ceil(wl / h), nmin).astype(np.int64)
+
+
+def path_steps(n_cells):
+    """Wheel steps over a periodic grid of ``n_cells`` cells: the integer nearest
+    ``STEPS_PER_CELL * n_cells`` that is coprime with ``n_cells`` (int64, elementwise).
+
+    With ``dl = dx`` the wheel keeps one position relative to the cells, and the discrete
+    contact edges (whole cells) then move only when the force or curvature change by a
+    cell's worth: under small amplitudes the wear's harmonic locks to that staircase (G off
+    by 40 % at Delta = 0.5 um, 60 mm). An irrational step ratio sweeps the sub-cell position
+    uniformly along the path (at 10 um the two agree within 0.3 %).
+    """
+    n = np.atleast_1d(np.asarray(n_cells, dtype=np.int64))
+    out = np.empty_like(n)
+    for i, c in enumerate(n.ravel()):
+        m = int(round(STEPS_PER_CELL * int(c)))
+        d = 0
+        while True:
+            if math.gcd(m + d, int(c)) == 1:
+                m += d
+                break
+            if m - d > 0 and math.gcd(m - d, int(c)) == 1:
+                m -= d
+                break
+            d += 1
+        out.ravel()[i] = m
+    return out.reshape(np.shape(n_cells))
+
+
+# -- equivalent roughness for the dynamics (timedomain.contact_filter = "halfspace") ------
+
+@njit(cache=True)
+def _approach_path(r, x0, dx, periodic, positions, force, e_prime, half_width, wheel_radius,
+                   window_factor, out):
+    n = positions.shape[0]
+    half, nwin = window_cells(force, dx, e_prime, half_width, wheel_radius, window_factor)
+    coef = influence(nwin, dx, e_prime)
+    h = np.zeros(nwin)
+    valid = np.zeros(nwin, dtype=np.bool_)
+    p = np.zeros(nwin)
+    p0 = np.zeros(nwin)
+    pm, pp, pk, pa = new_pool(nwin)
+    pm0, pp0, pk0, pa0 = new_pool(nwin)
+    mat = np.zeros((nwin + 1, nwin + 1))
+    mat0 = np.zeros((nwin + 1, nwin + 1))
+    piv = np.zeros(nwin + 1, dtype=np.int64)
+    piv0 = np.zeros(nwin + 1, dtype=np.int64)
+    cache = np.zeros(nwin + 2, dtype=np.int64)
+    cache0 = np.zeros(nwin + 2, dtype=np.int64)
+    rhs = np.zeros(nwin + 1)
+    idx = np.zeros(nwin + 1, dtype=np.int64)
+    zero = np.zeros(r.shape[0])
+    load = force / (2.0 * half_width)
+    a_h = math.sqrt(4.0 * force * wheel_radius / (math.pi * half_width * e_prime))
+    guess = int(a_h / dx) + 1
+    last_frac = -1.0
+    d0 = 0.0
+    for k in range(n):
+        xk = positions[k]
+        u = (xk - half - x0) / dx
+        g0 = int(math.floor(u))
+        frac = u - g0
+        _separation(r, x0, dx, periodic, g0, xk, wheel_radius, h, valid)
+        full = True
+        for i in range(nwin):
+            if not valid[i]:
+                full = False
+        d1, _, ok1 = normal_solve(h, valid, coef, dx, load, guess, p, mat, rhs, idx, piv,
+                                  cache, pm, pp, pk, pa)
+        # the smooth-rail approach depends only on the wheel's position within a cell
+        if not (full and abs(frac - last_frac) < 1e-9):
+            _separation(zero, x0, dx, periodic, g0, xk, wheel_radius, h, valid)
+            d0, _, ok0 = normal_solve(h, valid, coef, dx, load, guess, p0, mat0, rhs, idx,
+                                      piv0, cache0, pm0, pp0, pk0, pa0)
+            last_frac = frac if full else -1.0
+        out[k] = d1 - d0
+
+
+def equivalent_roughness(profile, x0: float, dx: float, positions=None, force: float = 0.0, *,
+                         e_prime: float, half_width: float, wheel_radius: float,
+                         periodic: bool = False,
+                         window_factor: float = WINDOW_FACTOR) -> np.ndarray:
+    """Equivalent roughness (m, positive downwards) seen by a Hertz spring: the change of
+    approach at constant load that the half-space normal solution implies.
+
+    ``r_eq(X_w) = delta(profile, X_w, F) - delta(smooth rail, X_w, F)``, both solved on the
+    same rail cells (so the discretisation cancels), for a wheel at each of ``positions``
+    (m) at the constant load ``force`` (N). Use it in the dynamics in place of the profile,
+    ``F = C_H (u_W - u_R - r_eq)^1.5`` (``timedomain.contact_filter = "halfspace"``).
+
+    What it neglects: the load dependence of the patch (the filter is computed at one load;
+    the true approach under a varying force sees a patch that grows and shrinks with it),
+    and the difference between the 2D half-space compliance and the Hertz spring's
+    (the spring keeps ``C_H``). For a small sinusoid under a Hertz patch of half-length
+    ``a``, linear theory gives ``r_eq = Delta J0(k a) sin(k X_w)`` (tests): the first-order
+    change of approach is the profile weighted by the flat-punch pressure
+    ``1/(pi sqrt(a^2 - x^2))``, since that is ``dp/dP`` of the Hertz solution.
+
+    Cost: one normal solve per position (warm-started, factors reused), plus one for the
+    smooth rail per distinct position within a cell: at the cell centres (``positions``
+    omitted) that is one in all, about 10-20 us per position at 0.25 mm cells.
+
+    How the time-domain passage uses it (``timedomain.contact_filter = "halfspace"``):
+    once per passage and wheel load, ``r_eq = equivalent_roughness(heights, x0 - dx/2, dx,
+    force=static_load, e_prime=contact.plane_strain_modulus,
+    half_width=contact.half_width, wheel_radius=vehicle.wheel_radius)`` on the roughness
+    sampler's grid (cell centres ``x0 + j dx``), then ``Profile(x0, dx, r_eq)`` sampled at
+    the contact point without patch averaging (``half_length = 0``) replaces the patch mean.
+
+    Parameters
+    ----------
+    profile : array
+        Rail profile r (m, positive downwards) at the cell centres
+        ``x0 + (j + 1/2) dx``; raw, not filtered.
+    positions : array, optional
+        Wheel positions (m); default the cell centres.
+    force : float
+        The constant load F (N), > 0.
+    periodic : bool
+        Wrap the profile (positions anywhere); otherwise the windows must lie on the grid
+        for a meaningful result.
+    e_prime, half_width, wheel_radius : float
+        E' (Pa), b (m), R_w (m).
+    """
+    r = np.ascontiguousarray(profile, dtype=float)
+    if positions is None:
+        positions = x0 + (np.arange(r.size) + 0.5) * dx
+    pos = np.ascontiguousarray(positions, dtype=float)
+    out = np.empty(pos.size)
+    if not force > 0:
+        raise ValueError("force: must be > 0")
+    _approach_path(r, float(x0), float(dx), bool(periodic), pos, float(force), float(e_prime),
+                   float(half_width), float(wheel_radius), float(window_factor), out)
+    return out
+
+
+def state_arrays(force_max, dx, e_prime, half_width, wheel_radius,
+                 window_factor=WINDOW_FACTOR):
+    """Arrays ``(x, p, q, state)`` of the window size, for :func:`roll`'s last state."""
+    _, nwin = window_cells(float(force_max), float(dx), float(e_prime), float(half_width),
+                           float(wheel_radius), float(window_factor))
+    return np.zeros(nwin), np.zeros(nwin), np.zeros(nwin), np.zeros(nwin, dtype=np.int64)
+
+
+__all__ = ["influence", "normal_solve", "tangential_solve", "roll", "deposit_passage",
+           "sinusoid_wear", "growth_batch", "equivalent_roughness", "sinusoid_cells",
+           "path_steps",
+           "WINDOW_FACTOR", "N_COUNTS"]
