@@ -261,3 +261,104 @@ def spectral_peaks(frequency, values, fmin=None, fmax=None, prominence_db: float
     lo = -np.inf if fmin is None else fmin
     hi = np.inf if fmax is None else fmax
     return sel[(sel >= lo) & (sel <= hi)]
+
+
+def harmonic_balance_forces(case: Case, frequency_hz, *, orders: int = 4,
+                            roughness: str = "coherent", track=None,
+                            samples: int = 64) -> ForceSpectrum:
+    """Section forces of wheels moving over the discrete supports, by harmonic balance.
+
+    The receptance a moving wheel sees varies with its position in the span, so a force at
+    ``Omega`` (the wheel-frame frequency ``V k``) makes the rail respond at the
+    sleeper-passing sidebands ``Omega - n omega_s``, ``omega_s = 2 pi V / s``
+    (:meth:`evolve.track.moving.MovingLoadTrack.harmonics`: ``a_n(Omega, xi)``), and these
+    feed back through the contacts. With forces ``F_k(t) = sum_p F_kp exp(i (Omega - p
+    omega_s) t)``, ``|p| <= orders``, and wheel ``j`` at ``X_j(t) = X_j0 + V t`` the contact
+    condition at each sideband ``q`` reads::
+
+        sum_{k,p} a_{q-p}(Omega_p, X_j0 - X_k0) exp(-2 pi i (q - p) X_j0 / s) F_kp
+            + (alpha_W(Omega_q) + alpha_C) F_jq = -r_j delta_q0
+
+    (Hill's method for the linear time-periodic system). ``F_j0 / r_j`` is the force at the
+    roughness wavenumber over a section of whole spans, the quantity a time-domain passage
+    gives (:func:`evolve.timedomain.harmonics.section_transfer`); it does not depend on
+    where in the span the wheels start. With ``orders = 0`` it is the force of the
+    span-averaged receptance. The instantaneous model of :func:`coherent_forces` assumes
+    instead that the force follows the local receptance, which fails near the
+    pinned-pinned frequency, where the receptance changes strongly within a span.
+
+    Parameters
+    ----------
+    case : Case
+    frequency_hz : array_like
+        Wheel-frame frequencies (Hz); ``f - orders V / s`` must stay > 0.
+    orders : int
+        Sidebands kept on each side.
+    roughness : ``"coherent"`` or ``"active"``
+        Every wheel on the same sinusoid (``r_j = exp(i k (X_j - X_1))``), or the memo's
+        active force (roughness at each wheel alone, the others passive).
+    track : MovingLoadTrack, optional
+        Default ``MovingLoadTrack`` of the case at ``case.operation.speed``.
+    samples : int
+        Receiver positions per span for the harmonics.
+
+    Returns
+    -------
+    ForceSpectrum
+        One "position" (``wheel1_positions = [nan]``, label ``"section"``); ``transfer[0, j]``
+        is ``F_j0 / r_j`` (N/m).
+    """
+    if roughness not in ("coherent", "active"):
+        raise InputError(f"roughness: expected 'coherent' or 'active', got {roughness!r}")
+    V = float(case.operation.speed)
+    track = track or MovingLoadTrack(case.rail, case.supports, V)
+    freq = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
+    s = case.supports.spacing
+    f_s = V / s
+    if np.any(freq - orders * f_s <= 0):
+        raise InputError(f"frequency: must exceed orders * V / s = {orders * f_s:.4g} Hz")
+    x0 = wheel_positions(case, 0.0)                                     # X_j0 (n_w,)
+    nw = x0.size
+    p = np.arange(-orders, orders + 1)
+    n_h = p.size
+    n_orders = np.arange(-2 * orders, 2 * orders + 1)
+    omega_p = TWO_PI * (freq[:, None] - p[None, :] * f_s)               # (n_f, n_h)
+    xi = np.round(x0[:, None] - x0[None, :], 12)
+    harm = {}
+    for d in np.unique(xi):
+        a = track.harmonics(omega_p.ravel(), float(d), n_orders, samples)
+        harm[d] = a.reshape(freq.size, n_h, n_orders.size)              # [f, p, n]
+    mass = np.asarray(case.vehicle.wheel_mass, dtype=float)
+    contact = contact_receptance(case)
+    M = np.zeros((freq.size, nw * n_h, nw * n_h), dtype=complex)
+    for j in range(nw):
+        for k in range(nw):
+            a = harm[xi[j, k]]
+            for iq, q in enumerate(p):
+                for ip, pp in enumerate(p):
+                    n = q - pp
+                    M[:, j * n_h + iq, k * n_h + ip] = (
+                        a[:, ip, n + 2 * orders] * np.exp(-2j * np.pi * n * x0[j] / s))
+    for j in range(nw):
+        for iq in range(n_h):
+            w = omega_p[:, iq]
+            M[:, j * n_h + iq, j * n_h + iq] += (wheel_receptance(mass[j], w) + contact[j])
+    k = TWO_PI * freq / V
+    r = np.exp(1j * k[:, None] * (x0 - x0[0])[None, :])                 # (n_f, n_w)
+    i0 = orders                                                         # index of p = 0
+    transfer = np.empty((freq.size, nw), dtype=complex)
+    if roughness == "coherent":
+        rhs = np.zeros((freq.size, nw * n_h), dtype=complex)
+        rhs[:, np.arange(nw) * n_h + i0] = -r
+        sol = np.linalg.solve(M, rhs[..., None])[..., 0]
+        transfer = sol[:, np.arange(nw) * n_h + i0] / r
+    else:
+        for i in range(nw):
+            rhs = np.zeros((freq.size, nw * n_h), dtype=complex)
+            rhs[:, i * n_h + i0] = -1.0
+            sol = np.linalg.solve(M, rhs[..., None])[..., 0]
+            transfer[:, i] = sol[:, i * n_h + i0]
+    single = -1.0 / M[:, i0, i0]
+    return ForceSpectrum(frequency=freq, wheel1_positions=np.array([np.nan]),
+                         labels=("section",), transfer=transfer.T[None].copy(),
+                         single_wheel=single[None], **_model_of(track))

@@ -5,7 +5,8 @@ coherent forces (stationary and moving-load receptances).
 
 For each wavelength: one settled time-domain passage of the case's four wheels over a 3 m
 section carrying 1 um of roughness (point contact, viscous law), the section transfer
-``H_j`` of every wheel (:func:`evolve.timedomain.harmonics.section_transfer`), and the
+``H_j`` of every wheel (:func:`evolve.timedomain.harmonics.section_transfer`) of the force
+minus that of the same passage on a smooth rail (the sleeper-passing forces), and the
 coherent frequency-domain forces averaged over 16 wheel-1 positions in the span.
 Prints level (dB re 1 N/m) and phase lag (deg) differences per wheel.
 """
@@ -24,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from evolve.case import load_case  # noqa: E402
-from evolve.interaction import coherent_forces  # noqa: E402
+from evolve.interaction import coherent_forces, harmonic_balance_forces  # noqa: E402
 from evolve.timedomain import Profile, simulate_passage, track_model  # noqa: E402
 from evolve.timedomain.harmonics import section_transfer  # noqa: E402
 from evolve.timedomain.settle import settled_run_in  # noqa: E402
@@ -54,7 +55,12 @@ def time_domain_transfer(case, wavelength, model=None):
     c = dataclasses.replace(case, timedomain=dataclasses.replace(
         case.timedomain, settle_length=run_in.settle_length))
     res = simulate_passage(c, prof, x_start=0.0, x_end=SECTION, model=model, origin=run_in.origin)
+    smooth = simulate_passage(c, None, x_start=0.0, x_end=SECTION, model=model,
+                              origin=run_in.origin)
     assert res.loss_steps.sum() == 0
+    # the sleeper-passing forces of the smooth rail have harmonics at n V / s, which coincide
+    # with V / lambda when s / lambda is a whole number: take them out (linear superposition)
+    res = dataclasses.replace(res, force=res.force - smooth.force)
     return section_transfer(res, wavelength, AMPLITUDE)
 
 
@@ -64,6 +70,19 @@ def frequency_domain_transfer(case, wavelength, track=None, n_positions=16):
     pos = np.arange(n_positions) * case.supports.spacing / n_positions
     h = coherent_forces(case, [f], pos, track=track).transfer[:, :, 0]      # (n_p, n_w)
     return h.mean(axis=0)
+
+
+def mean_receptance_transfer(case, wavelength, track, n_positions=16):
+    """Coherent forces from the span-averaged receptance matrix (fast sleeper passing)."""
+    from evolve.interaction import _interaction_matrices
+
+    f = case.operation.speed / wavelength
+    pos = np.arange(n_positions) * case.supports.spacing / n_positions
+    sets, total = _interaction_matrices(case, np.array([f]), pos, track)
+    mean = total.mean(axis=0)[0]                                             # (n_w, n_w)
+    d = sets[0] - sets[0, 0]
+    r = np.exp(1j * 2 * np.pi / wavelength * d)
+    return -np.linalg.solve(mean, r) / r
 
 
 def compare(h_time, h_freq):
@@ -77,6 +96,7 @@ def main(argv=None) -> int:
     p.add_argument("--pad", default="soft")
     p.add_argument("--kmh", type=float, default=120.0)
     p.add_argument("--wavelengths", default="0.025,0.04,0.05,0.06")
+    p.add_argument("--orders", type=int, default=4, help="harmonic balance: sidebands each side")
     a = p.parse_args(argv)
     print(f"# {platform.node()} {platform.machine()} python {platform.python_version()}")
     case = fourwheel_case(a.pad, a.kmh)
@@ -84,11 +104,19 @@ def main(argv=None) -> int:
     tracks = {"stationary": PeriodicTrack(case.rail, case.supports),
               "moving": MovingLoadTrack(case.rail, case.supports, case.operation.speed)}
     for lam in (float(v) for v in a.wavelengths.split(",")):
+        lam = SECTION / round(SECTION / lam)          # whole wavelengths in the section
         h_t = time_domain_transfer(case, lam, model)
         line = [f"{a.pad} {a.kmh:g} km/h {lam * 1e3:.0f} mm |H| time "
                 + " ".join(f"{20 * np.log10(abs(v)):.1f}" for v in h_t) + " dB"]
-        for name, tr in tracks.items():
-            db, deg = compare(h_t, frequency_domain_transfer(case, lam, tr))
+        rows = [(name, frequency_domain_transfer(case, lam, tr)) for name, tr in tracks.items()]
+        rows.append(("moving, mean receptance",
+                     mean_receptance_transfer(case, lam, tracks["moving"])))
+        f = case.operation.speed / lam
+        rows.append(("moving, harmonic balance",
+                     harmonic_balance_forces(case, [f], orders=a.orders,
+                                             track=tracks["moving"]).transfer[0, :, 0]))
+        for name, h_f in rows:
+            db, deg = compare(h_t, h_f)
             line.append(f"  {name}: dB " + " ".join(f"{v:+.2f}" for v in db)
                         + "  deg " + " ".join(f"{v:+.1f}" for v in deg))
         print("\n".join(line), flush=True)

@@ -440,9 +440,13 @@ def _append_pending(f, pending: Pending) -> None:
         for name, values in cols.items():
             ds = sm[name]
             _append(ds, np.asarray(values, dtype=ds.dtype))
+        n_w = sm["mean_wear"].shape[1]
         for name in _PER_WHEEL:
+            if name not in sm:   # a column newer than the file (e.g. contact_unconverged)
+                continue
             ds = sm[name]
-            _append(ds, np.stack([np.asarray(getattr(r.summary, name))
+            _append(ds, np.stack([np.zeros(n_w) if getattr(r.summary, name) is None
+                                  else np.asarray(getattr(r.summary, name))
                                   for r in recs]).astype(ds.dtype))
     if pending.snapshots:
         sn = f["snapshots"]
