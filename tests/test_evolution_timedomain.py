@@ -42,7 +42,8 @@ def test_timedomain_passage_over_one_bay_conserves_wear():
     assert len(engine.last_paths) == 4
     kappa = 1.0 / case.vehicle.wheel_radius
     for i, (xw, fw) in enumerate(engine.last_paths):
-        dl = xw[1] - xw[0]
+        dl = engine.last_result.path_step
+        np.testing.assert_allclose(np.diff(xw), dl, rtol=1e-9)   # positions X0 + k dl, rounded
         # exactly one period, one contact point per path step
         assert xw.size * dl == pytest.approx(engine.grid.length, rel=1e-12)
         assert xw[0] >= -0.5 * dl and xw[-1] < engine.grid.length - 0.5 * dl

@@ -47,6 +47,7 @@ kind = "linear"
 "analysis.frequency_min" = [100.0]
 "analysis.frequency_max" = [2000.0]
 "analysis.frequency_step" = [2.0]
+"analysis.moving_loads" = [false]
 """)
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"

@@ -66,7 +66,8 @@ def test_modal_sum_equals_direct_solve():
     a, b = model.receptance(w, x), model.receptance_direct(w, x)
     np.testing.assert_allclose(a, b, rtol=0, atol=1e-7 * np.abs(b).max())
     # reciprocity
-    np.testing.assert_allclose(a, a.transpose(0, 2, 1), rtol=1e-9, atol=1e-20)
+    # (round-off of the modal sum: relative to the largest entry, not to small transfers)
+    np.testing.assert_allclose(a, a.transpose(0, 2, 1), rtol=1e-9, atol=1e-10 * np.abs(a).max())
 
 
 def test_static_limit_of_modes_equals_stiffness_solve():

@@ -1,0 +1,92 @@
+"""Four moving wheels against the frequency domain: the time-domain passage over a sinusoid
+and the harmonic-balance (Hill) forces of the moving-load receptance.
+
+The time-domain model (modal track on discrete supports, moving wheel masses, nonlinear
+Hertz springs, settled run-in) and the frequency-domain model (wavenumber integral of the
+periodically supported rail under loads moving at V, sleeper-passing sidebands balanced at
+the contacts) share no code. Wavelengths are whole numbers per 3 m section (5 spans) but not
+per span, so the sleeper-passing forces of the smooth rail (at n V / s) do not fall on the
+roughness frequency.
+"""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from evolve.case import load_case
+from evolve.interaction import coherent_forces, harmonic_balance_forces
+from evolve.timedomain import Profile, simulate_passage, track_model
+from evolve.timedomain.harmonics import section_transfer
+from evolve.timedomain.settle import settled_run_in
+from evolve.track.periodic import PeriodicTrack
+
+CASES = Path(__file__).resolve().parents[1] / "cases"
+SECTION = 3.0
+AMPLITUDE = 1e-6
+# about 25, 32 (near the pinned-pinned frequency at 120 km/h), 40, 50, 60 mm
+WAVELENGTHS = [SECTION / n for n in (121, 93, 74, 61, 49)]
+
+
+def _case(pad, kmh):
+    return load_case(CASES / f"class87-{pad}.toml", [
+        'supports.damping_law="viscous"', f"operation.speed_kmh={kmh}",
+        f"evolution.section_length={SECTION}", 'timedomain.contact_filter="none"',
+        "timedomain.time_step=1.5e-5"])
+
+
+def _time_domain(case, wavelength):
+    model = track_model(case)
+    run_in = settled_run_in(case, x_start=0.0, x_end=SECTION, model=model)
+    dl = case.operation.speed * case.timedomain.time_step
+    dx = SECTION / np.floor(SECTION / max(dl, 0.5e-3))
+    n = int(round(SECTION / dx))
+    x = (np.arange(n) + 0.5) * dx
+    prof = Profile(x0=0.5 * dx, dx=dx, heights=AMPLITUDE * np.sin(2 * np.pi * x / wavelength),
+                   period=SECTION)
+    c = dataclasses.replace(case, timedomain=dataclasses.replace(
+        case.timedomain, settle_length=run_in.settle_length))
+    res = simulate_passage(c, prof, x_start=0.0, x_end=SECTION, model=model, origin=run_in.origin)
+    assert res.loss_steps.sum() == 0
+    return section_transfer(res, wavelength, AMPLITUDE)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("pad,kmh", [("medium", 120.0), ("soft", 60.0), ("soft", 240.0)])
+def test_moving_wheel_forces_match_harmonic_balance(pad, kmh):
+    case = _case(pad, kmh)
+    freqs = [case.operation.speed / lam for lam in WAVELENGTHS]
+    hill = harmonic_balance_forces(case, freqs, orders=4).transfer[0]          # (n_w, n_f)
+    pos = np.arange(16) * case.supports.spacing / 16
+    fixed = coherent_forces(case, freqs, pos,
+                            track=PeriodicTrack(case.rail, case.supports)).transfer.mean(0)
+    worst_fixed = 0.0
+    for i, lam in enumerate(WAVELENGTHS):
+        h_t = _time_domain(case, lam)
+        ratio = hill[:, i] / h_t
+        assert np.max(np.abs(20 * np.log10(np.abs(ratio)))) < 0.5, (lam, ratio)
+        assert np.max(np.abs(np.degrees(np.angle(ratio)))) < 3.0, (lam, ratio)
+        worst_fixed = max(worst_fixed, np.max(np.abs(20 * np.log10(np.abs(fixed[:, i] / h_t)))))
+    # the stationary-load model, averaged over the span, is visibly off: the test can fail
+    assert worst_fixed > 1.0
+
+
+def test_harmonic_balance_without_sidebands_is_the_span_mean_receptance():
+    """orders = 0: the forces of the span-averaged moving receptance matrix (independent
+    assembly from the track's pair receptances)."""
+    from evolve.interaction import _interaction_matrices
+    from evolve.track.moving import MovingLoadTrack
+
+    case = _case("medium", 120.0)
+    track = MovingLoadTrack(case.rail, case.supports, case.operation.speed)
+    f = 800.0
+    h0 = harmonic_balance_forces(case, [f], orders=0, track=track, samples=32).transfer[0, :, 0]
+    pos = np.arange(32) * case.supports.spacing / 32
+    sets, total = _interaction_matrices(case, np.array([f]), pos, track)
+    d = sets[0] - sets[0, 0]
+    r = np.exp(2j * np.pi * f / case.operation.speed * d)
+    want = -np.linalg.solve(total.mean(axis=0)[0], r) / r
+    # the two sample the moving receptance at different frequencies of its interpolation
+    # grid (MovingLoadTrack.frequency_step): agreement to its stated accuracy, 2e-3
+    np.testing.assert_allclose(h0, want, rtol=1e-3)
