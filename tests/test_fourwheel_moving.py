@@ -90,3 +90,34 @@ def test_harmonic_balance_without_sidebands_is_the_span_mean_receptance():
     # the two sample the moving receptance at different frequencies of its interpolation
     # grid (MovingLoadTrack.frequency_step): agreement to its stated accuracy, 2e-3
     np.testing.assert_allclose(h0, want, rtol=1e-3)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("pad", ["medium", "soft"])
+def test_four_wheel_sinusoid_growth_matches_the_harmonic_balance_linear_model(pad):
+    """One four-wheel time-domain passage over 1 um (whole profile through the wear kernel)
+    grows it as the linear model fed with the harmonic-balance coherent forces predicts
+    (measured within 1 %); the stationary-load forces miss it by up to 18 % (soft pad)."""
+    from evolve.evolution.engine import build_engine
+    from evolve.evolution.traffic import resolve_traffic
+    from evolve.linear import compute_linear_growth
+
+    case = load_case(CASES / f"class87-{pad}.toml", [
+        'supports.damping_law="viscous"', 'evolution.dynamics="timedomain"',
+        f"evolution.section_length={SECTION}", "evolution.cell_size=0.5e-3",
+        "timedomain.time_step=1.5e-5", 'timedomain.contact_filter="none"',
+        'evolution.curvature_filter="none"', f"analysis.roughness_amplitude_um={AMPLITUDE * 1e6}"])
+    engine = build_engine(case)
+    engine.validate()
+    x = engine.grid.x
+    for lam in [WAVELENGTHS[i] for i in (0, 2, 3, 4)]:
+        basis = np.exp(-2j * np.pi * x / lam)
+        r = AMPLITUDE * np.sin(2 * np.pi * x / lam)
+        wear, summary = engine.passage(r, resolve_traffic(case)[0])
+        assert summary.full_slip.sum() == 0 and summary.contact_loss.sum() == 0
+        before = abs(np.mean(r * basis))
+        g_time = (abs(np.mean((r + wear) * basis)) - before) / before
+        f = [case.operation.speed / lam]
+        hb = harmonic_balance_forces(case, f, orders=4)
+        g_lin = compute_linear_growth(case, forces=hb).growth_mean[0]
+        assert g_time == pytest.approx(g_lin, rel=0.05)

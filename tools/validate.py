@@ -114,10 +114,12 @@ def section_forces(out: list[str]) -> None:
     out.append("## 2. Active contact forces with four wheels (memo Figs 2-3)\n")
     counts = {}
     for name in ("soft", "stiff"):
-        case = load_case(CASES / f"class87-{name}.toml")
+        # the memo's figures are stationary-load results (analysis.moving_loads = false)
+        case = load_case(CASES / f"class87-{name}.toml", ["analysis.moving_loads=false"])
         fs = active_forces(case)
         png = f"forces-{name}.png"
-        run_cli("forces", CASES / f"class87-{name}.toml", "--plot", REPORT / png)
+        run_cli("forces", CASES / f"class87-{name}.toml", "--set", "analysis.moving_loads=false",
+                "--plot", REPORT / png)
         n1 = [len(spectral_peaks(fs.frequency, fs.transfer[p, 0], 500, 1200)) for p in range(4)]
         n2 = [len(spectral_peaks(fs.frequency, fs.transfer[p, 1], 500, 1200)) for p in range(4)]
         counts[name] = (n1, n2)
@@ -237,7 +239,8 @@ def section_linear(out: list[str]) -> None:
     figs, peak, summed = [], {}, {}
     for name in ("soft", "medium", "stiff"):
         for kmh in (120, 180):
-            case = load_case(CASES / f"class87-{name}.toml", [f"operation.speed_kmh={kmh}"])
+            case = load_case(CASES / f"class87-{name}.toml", [f"operation.speed_kmh={kmh}",
+                                                              "analysis.moving_loads=false"])
             res = compute_linear_growth(case)
             if (name, kmh) == ("soft", 120):
                 soft120 = res
@@ -351,56 +354,79 @@ def section_timedomain(out: list[str]) -> None:
 def section_sine_growth(out: list[str]) -> None:
     from evolve.evolution.engine import build_engine
     from evolve.evolution.traffic import resolve_traffic
-    from evolve.interaction import active_forces, coherent_forces
+    from evolve.interaction import active_forces, coherent_forces, harmonic_balance_forces
     from evolve.linear import compute_linear_growth
+    from evolve.track.moving import MovingLoadTrack
+    from evolve.track.periodic import PeriodicTrack
 
     out.append("## 5. Time-domain passage over a sinusoid vs the linear model\n")
-    amp, wavelengths = 10e-6, (0.025, 0.040, 0.050, 0.060)
+    amp, section = 1e-6, 3.0
+    wavelengths = [section / n for n in (121, 74, 61, 49)]   # about 25, 40, 50, 60 mm
     common = ['supports.damping_law="viscous"', 'evolution.dynamics="timedomain"',
-              "evolution.section_length=1.2", "evolution.cell_size=0.5e-3",
+              f"evolution.section_length={section}", "evolution.cell_size=0.5e-3",
               "timedomain.time_step=1.5e-5", 'timedomain.contact_filter="none"',
               'evolution.curvature_filter="none"', f"analysis.roughness_amplitude_um={amp * 1e6}"]
-    out.append("| wheels | wavelength (mm) | G time domain (1e-6) | G linear, active forces "
-               "(1e-6) | ratio | G linear, coherent forces (1e-6) | ratio |")
-    out.append("|---|---|---|---|---|---|---|")
-    for wheels in ("one", "four"):
-        extra = ["vehicle.wheel_positions=[0.0]"] if wheels == "one" else []
-        case = load_case(CASES / "class87-soft.toml", common + extra)
-        engine = build_engine(case)
-        x = (np.arange(engine.grid.n_cells) + 0.5) * engine.grid.cell_size
-        pos = np.arange(16) * case.supports.spacing / 16
-        for lam in wavelengths:
-            basis = np.exp(-2j * np.pi * x / lam)
-            r = amp * np.sin(2 * np.pi * x / lam)
-            wear, _ = engine.passage(r, resolve_traffic(case)[0])
-            before = abs(np.mean(r * basis))
-            g_td = (abs(np.mean((r + wear) * basis)) - before) / before
-            f = [case.operation.speed / lam]
-            g_a = compute_linear_growth(case, forces=active_forces(case, f, pos)).growth_mean[0]
-            g_c = compute_linear_growth(case, forces=coherent_forces(case, f, pos)).growth_mean[0]
-            out.append(f"| {wheels} | {lam * 1e3:g} | {g_td * 1e6:+.3f} | {g_a * 1e6:+.3f} | "
-                       f"{g_td / g_a:.3f} | {g_c * 1e6:+.3f} | {g_td / g_c:.3f} |")
-    out.append("\n*Growth of a 10 um sinusoid on a periodic 1.2 m section of the soft-pad track "
-               "after one time-domain passage (moving wheels over discrete sleepers, nonlinear "
-               "Hertz springs, the wear kernel on the whole profile), beside the linear model "
-               "averaged over 16 wheel positions in the span, wheel-summed; viscous damping law "
-               "and point contact on both sides.* With one wheel the active force is the whole "
-               "force and the two agree to the percent (the residual is the moving wheel and "
-               "the contact nonlinearity; `tests/test_evolution_vs_linear.py` enforces 4 %). "
-               "With four wheels on a pure sinusoid the passive forces are coherent with the "
-               "active ones, which the memo's model drops (its section 2.3 argues they are "
-               "uncorrelated for real roughness): the active-force model then misses the "
-               "time-domain growth by the factors shown. The coherent linear model "
-               "(`evolve.interaction.coherent_forces`) adds those passive forces; with the four "
-               "wheels held fixed and the same sinusoid moving under them, the time-stepped "
-               "forces match it to about 1 % and 1 deg (`tests/test_coherent_forces.py`), so "
-               "the remaining gap between the time-domain and coherent columns comes from the "
-               "motion of the loads. "
-               "A likely mechanism is the Doppler change of the bending wavenumber, about "
-               "V/c_g = 1.4 % at 667 Hz and 120 km/h, which shifts the phase of a wave crossing "
-               "the 13 m between wheels 1 and 4 by about 0.7 rad in a weakly damped soft-pad "
-               "rail that sums many reflections. For real, broadband roughness "
-               "the memo's argument applies and the active-force model is the one to use.\n")
+    out.append("| pad | wheels | wavelength (mm) | G time domain (1e-6) | harmonic balance, "
+               "coherent: G (1e-6), ratio | stationary, coherent: ratio | moving, "
+               "instantaneous, coherent: ratio | memo (stationary, active): ratio |")
+    out.append("|---|---|---|---|---|---|---|---|")
+    worst_hb, worst_st = 0.0, 0.0
+    for pad in ("soft", "medium"):
+        for wheels in ("one", "four"):
+            extra = ["vehicle.wheel_positions=[0.0]"] if wheels == "one" else []
+            case = load_case(CASES / f"class87-{pad}.toml", common + extra)
+            engine = build_engine(case)
+            engine.validate()
+            x = engine.grid.x
+            pos = np.arange(16) * case.supports.spacing / 16
+            fixed = PeriodicTrack(case.rail, case.supports)
+            moving = MovingLoadTrack(case.rail, case.supports, case.operation.speed)
+            for lam in wavelengths:
+                basis = np.exp(-2j * np.pi * x / lam)
+                r = amp * np.sin(2 * np.pi * x / lam)
+                wear, _ = engine.passage(r, resolve_traffic(case)[0])
+                before = abs(np.mean(r * basis))
+                g_td = (abs(np.mean((r + wear) * basis)) - before) / before
+                f = [case.operation.speed / lam]
+
+                def g(forces):
+                    return compute_linear_growth(case, forces=forces).growth_mean[0]
+
+                g_hb = g(harmonic_balance_forces(case, f, orders=4, track=moving))
+                g_st = g(coherent_forces(case, f, pos, track=fixed))
+                g_mi = g(coherent_forces(case, f, pos, track=moving))
+                g_me = g(active_forces(case, f, pos, track=fixed))
+                worst_hb = max(worst_hb, abs(g_td / g_hb - 1))
+                if wheels == "four":
+                    worst_st = max(worst_st, abs(g_td / g_st - 1))
+                out.append(f"| {pad} | {wheels} | {lam * 1e3:.2f} | {g_td * 1e6:+.3f} | "
+                           f"{g_hb * 1e6:+.3f}, {g_td / g_hb:.3f} | {g_td / g_st:.3f} | "
+                           f"{g_td / g_mi:.3f} | {g_td / g_me:.3f} |")
+    out.append("\n" + verdict(
+        f"the harmonic-balance linear model matches every time-domain growth rate within "
+        f"{100 * worst_hb:.1f} % (one and four wheels, soft and medium pads)",
+        harmonic_balance_within_5_percent=worst_hb < 0.05))
+    out.append(f"\n*Growth of a 1 um sinusoid on a periodic 3 m section (5 spans; the "
+               "wavelengths are whole numbers per section, not per span, so the sleeper-passing "
+               "forces of the smooth rail do not fall on them) after one time-domain passage "
+               "at 120 km/h (moving wheels over discrete sleepers, nonlinear Hertz springs, the "
+               "settled run-in, the wear kernel on the whole profile), beside the linear model "
+               "(wheel-summed; viscous law and point contact on both sides) fed with four force "
+               "models: the harmonic balance of the moving-load receptance over the "
+               "sleeper-passing sidebands (`evolve.interaction.harmonic_balance_forces`), and, "
+               "averaged over 16 wheel positions in the span, the stationary coherent forces, "
+               "the moving receptance at the wheels' instantaneous positions, and the memo's "
+               "active forces.* With four wheels on one sinusoid the passive forces are "
+               "coherent with the active ones, and the loads move: the stationary coherent "
+               f"model is off by up to {100 * worst_st:.0f} %. The harmonic balance is the "
+               "frequency-domain model of exactly what the time domain computes, and the two "
+               "share no code (wavenumber integral of the periodically supported rail under "
+               "moving loads vs modal time stepping); its forces agree with the time-domain "
+               "section forces within 0.5 dB / 3 deg at 60, 120 and 240 km/h "
+               "(`tests/test_fourwheel_moving.py`). The instantaneous moving receptance "
+               "(`analysis.moving_loads`, used by `evolve linear`) fails near the "
+               "pinned-pinned frequency, where the receptance changes within a span faster "
+               "than the force can follow (see `tools/fourwheel_forces.py`).\n")
 
 
 def section_evolution(out: list[str]) -> None:
