@@ -13,6 +13,15 @@ band ``[lambda_c 2^(-1/6), lambda_c 2^(1/6)]``. That is the slope of the band le
 roughness whose spectrum is flat within the band; bands the linear grid does not cover get
 NaN. Agreement: Pearson correlation over the bands both cover, the sign agreement, and the
 ratio run / linear at the band where the linear growth is largest.
+
+Which G: the linear model evaluated at the case's ``analysis.roughness_amplitude`` (the
+memo's Delta = 10 um), not its small-amplitude limit (``growth_small_mean``). A run's band
+levels come from a broadband roughness whose single-wavelength components are far below
+10 um, but the force a wheel meets is the sum over all of them, and its amplitude (which
+sets the patch and slip-zone modulation, and full sliding) is of the order of the
+broadband rms, not of one component; the case's Delta is the user's statement of that
+amplitude. Set it to the run's rms roughness to compare like with like; the
+small-amplitude G is the lower bound of that choice.
 """
 
 from __future__ import annotations
