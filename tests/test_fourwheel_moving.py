@@ -9,7 +9,6 @@ per span, so the sleeper-passing forces of the smooth rail (at n V / s) do not f
 roughness frequency.
 """
 
-import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -17,9 +16,7 @@ import pytest
 
 from evolve.case import load_case
 from evolve.interaction import coherent_forces, harmonic_balance_forces
-from evolve.timedomain import Profile, simulate_passage, track_model
-from evolve.timedomain.harmonics import section_transfer
-from evolve.timedomain.settle import settled_run_in
+from evolve.timedomain.harmonics import passage_section_transfer
 from evolve.track.periodic import PeriodicTrack
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
@@ -37,19 +34,7 @@ def _case(pad, kmh):
 
 
 def _time_domain(case, wavelength):
-    model = track_model(case)
-    run_in = settled_run_in(case, x_start=0.0, x_end=SECTION, model=model)
-    dl = case.operation.speed * case.timedomain.time_step
-    dx = SECTION / np.floor(SECTION / max(dl, 0.5e-3))
-    n = int(round(SECTION / dx))
-    x = (np.arange(n) + 0.5) * dx
-    prof = Profile(x0=0.5 * dx, dx=dx, heights=AMPLITUDE * np.sin(2 * np.pi * x / wavelength),
-                   period=SECTION)
-    c = dataclasses.replace(case, timedomain=dataclasses.replace(
-        case.timedomain, settle_length=run_in.settle_length))
-    res = simulate_passage(c, prof, x_start=0.0, x_end=SECTION, model=model, origin=run_in.origin)
-    assert res.loss_steps.sum() == 0
-    return section_transfer(res, wavelength, AMPLITUDE)
+    return passage_section_transfer(case, wavelength, AMPLITUDE, SECTION)
 
 
 @pytest.mark.slow

@@ -14,7 +14,6 @@ Prints level (dB re 1 N/m) and phase lag (deg) differences per wheel.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import platform
 import sys
 from pathlib import Path
@@ -26,9 +25,8 @@ sys.path.insert(0, str(ROOT))
 
 from evolve.case import load_case  # noqa: E402
 from evolve.interaction import coherent_forces, harmonic_balance_forces  # noqa: E402
-from evolve.timedomain import Profile, simulate_passage, track_model  # noqa: E402
-from evolve.timedomain.harmonics import section_transfer  # noqa: E402
-from evolve.timedomain.settle import settled_run_in  # noqa: E402
+from evolve.timedomain import track_model  # noqa: E402
+from evolve.timedomain.harmonics import passage_section_transfer  # noqa: E402
 from evolve.track.moving import MovingLoadTrack  # noqa: E402
 from evolve.track.periodic import PeriodicTrack  # noqa: E402
 
@@ -44,24 +42,10 @@ def fourwheel_case(pad: str, kmh: float, extra=()):
 
 
 def time_domain_transfer(case, wavelength, model=None):
-    """Section transfer of each wheel (N/m) after the settled run-in."""
-    model = model or track_model(case)
-    run_in = settled_run_in(case, x_start=0.0, x_end=SECTION, model=model)
-    dx = max(0.5e-3, SECTION / np.floor(SECTION / (case.operation.speed * case.timedomain.time_step)))
-    n = int(round(SECTION / dx))
-    x = (np.arange(n) + 0.5) * dx
-    prof = Profile(x0=0.5 * dx, dx=dx, heights=AMPLITUDE * np.sin(2 * np.pi * x / wavelength),
-                   period=SECTION)
-    c = dataclasses.replace(case, timedomain=dataclasses.replace(
-        case.timedomain, settle_length=run_in.settle_length))
-    res = simulate_passage(c, prof, x_start=0.0, x_end=SECTION, model=model, origin=run_in.origin)
-    smooth = simulate_passage(c, None, x_start=0.0, x_end=SECTION, model=model,
-                              origin=run_in.origin)
-    assert res.loss_steps.sum() == 0
-    # the sleeper-passing forces of the smooth rail have harmonics at n V / s, which coincide
-    # with V / lambda when s / lambda is a whole number: take them out (linear superposition)
-    res = dataclasses.replace(res, force=res.force - smooth.force)
-    return section_transfer(res, wavelength, AMPLITUDE)
+    """Section transfer of each wheel (N/m) after the settled run-in, sleeper-passing
+    forces of the smooth rail taken out."""
+    return passage_section_transfer(case, wavelength, AMPLITUDE, SECTION, model=model,
+                                    subtract_smooth=True)
 
 
 def frequency_domain_transfer(case, wavelength, track=None, n_positions=16):

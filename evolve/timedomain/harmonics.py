@@ -26,3 +26,36 @@ def section_transfer(result, wavelength: float, amplitude: float) -> np.ndarray:
         c = np.linalg.lstsq(basis, F, rcond=None)[0]
         out[j] = (c[1] + 1j * c[2]) / amplitude
     return out
+
+
+def passage_section_transfer(case, wavelength: float, amplitude: float, section: float,
+                             model=None, subtract_smooth: bool = False) -> np.ndarray:
+    """``H_j`` (N/m) of one settled passage of *case*'s wheels over ``[0, section]`` (m)
+    carrying ``amplitude * sin(2 pi X / wavelength)``, the profile periodic with *section*
+    (a whole number of wavelengths; sampled at ``max(0.5 mm, V dt)``).
+
+    *subtract_smooth*: take out the forces of the same passage on a smooth rail first (the
+    sleeper-passing forces, whose harmonics ``n V / s`` coincide with ``V / wavelength``
+    when ``s / wavelength`` is a whole number).
+    """
+    import dataclasses
+
+    from .passage import Profile, simulate_passage, track_model
+    from .settle import settled_run_in
+
+    model = model or track_model(case)
+    run_in = settled_run_in(case, x_start=0.0, x_end=section, model=model)
+    dl = case.operation.speed * case.timedomain.time_step
+    dx = section / np.floor(section / max(dl, 0.5e-3))
+    x = (np.arange(int(round(section / dx))) + 0.5) * dx
+    prof = Profile(x0=0.5 * dx, dx=dx, heights=amplitude * np.sin(2 * np.pi * x / wavelength),
+                   period=section)
+    c = dataclasses.replace(case, timedomain=dataclasses.replace(
+        case.timedomain, settle_length=run_in.settle_length))
+    res = simulate_passage(c, prof, x_start=0.0, x_end=section, model=model,
+                           origin=run_in.origin)
+    if subtract_smooth:
+        smooth = simulate_passage(c, None, x_start=0.0, x_end=section, model=model,
+                                  origin=run_in.origin)
+        res = dataclasses.replace(res, force=res.force - smooth.force)
+    return section_transfer(res, wavelength, amplitude)
