@@ -165,25 +165,47 @@ def compare_run(run_path, linear_path=None) -> Comparison:
         _same_physics(case_t, d["attrs"], str(linear_path))
         linear = band_average_db(d["wavelength"], d["growth_rate_mean"], centres, wear_scale)
         curves = [(t.speed, d["wavelength"], d["growth_rate_mean"])]
+        sliding = [(d["wavelength"], d["full_sliding_band"].astype(bool))] \
+            if "full_sliding_band" in d else []
     else:
         linear = np.zeros(len(centres))
-        curves = []
+        curves, sliding = [], []
         for t in traffic:
             case_t = case.with_overrides([f"operation.speed_kmh={t.speed * 3.6!r}",
                                           f"contact.traction={t.traction!r}"])
             lg = compute_linear_growth(case_t)
             linear += t.share * band_average_db(lg.wavelength, lg.growth_mean, centres, wear_scale)
             curves.append((t.speed, lg.wavelength, lg.growth_mean))
+            sliding.append((lg.wavelength, lg.full_sliding_band))
+    flags = validity_flags(state.case, centres)
+    flags[FULL_SLIDING] = full_sliding_flags(sliding, centres)
     return Comparison(band_centre=centres, run_growth=run_growth, linear_growth=linear,
                       wear_scale=wear_scale, passages_done=state.passages_done,
                       damping_law=case.supports.damping_law,
                       speeds=tuple(t.speed for t in traffic),
                       shares=tuple(t.share for t in traffic), linear_curves=tuple(curves),
-                      band_flags=validity_flags(state.case, centres))
+                      band_flags=flags)
 
 
 #: label of the bands :func:`validity_flags` marks
 OUTSIDE_CONTACT_MODEL = "shorter than the contact patch (outside the contact model)"
+
+
+#: label of the bands :func:`full_sliding_flags` marks
+FULL_SLIDING = "linear model in full sliding (F_s - F_d <= Q/mu)"
+
+
+def full_sliding_flags(curves, centres) -> np.ndarray:
+    """Bands (1/3 octave around *centres*, m) holding a linear-model sample in full sliding.
+
+    *curves*: ``(wavelength, full_sliding_band)`` per traffic condition (m, bool arrays).
+    """
+    out = np.zeros(len(centres), dtype=bool)
+    lo, hi = centres * 2 ** (-1 / 6), centres * 2 ** (1 / 6)
+    for lam, flag in curves:
+        lam, flag = np.asarray(lam), np.asarray(flag, dtype=bool)
+        out |= np.array([np.any(flag & (lam >= a) & (lam <= b)) for a, b in zip(lo, hi)])
+    return out
 
 
 def validity_flags(case, centres) -> dict:

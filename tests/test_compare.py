@@ -72,3 +72,14 @@ def test_time_domain_run_is_compared_with_the_viscous_linear_model(tmp_path, cap
     assert main(["linear", str(CASES / "quickstart.toml"), "-o", str(lin), *sets,
                  "--set", 'supports.damping_law="viscous"']) == 0
     assert main(["compare", str(run), "--linear", str(lin)]) == 0
+
+
+def test_full_sliding_flags_cover_the_bands_holding_a_sliding_sample():
+    from evolve.compare import full_sliding_flags
+
+    centres = np.array([0.01, 0.02, 0.04])
+    lam = np.linspace(0.008, 0.05, 200)
+    flag = (lam > 0.0195) & (lam < 0.0205)            # inside the 20 mm band only
+    got = full_sliding_flags([(lam, flag)], centres)
+    assert got.tolist() == [False, True, False]
+    assert not full_sliding_flags([(lam, np.zeros_like(flag))], centres).any()
