@@ -30,7 +30,7 @@ def _patch_mean(profile, L, X, a, n=401):
     xp = (np.arange(profile.size) + 0.5) * dx
     t = np.linspace(-a, a, n)
     vals = np.interp(X[:, None] + t[None, :], xp, profile, period=L)
-    return np.trapezoid(vals, t, axis=1) / (2 * a)
+    return 0.5 * np.sum(vals[:, 1:] + vals[:, :-1], axis=1) * (t[1] - t[0]) / (2 * a)
 
 
 def test_every_wheel_sees_the_periodic_profile_along_its_whole_path(engine):
