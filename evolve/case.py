@@ -192,7 +192,13 @@ class TimeDomain:
                                     doc="highest rail mode kept")
     time_step: float = field(2.0e-5, bounds=(1e-8, 1e-2), unit="s", check="positive")
     end_treatment: str = field("damped", choices=("damped", "none"))
-    contact_filter: str = field("patch", choices=("patch", "none"))
+    contact_filter: str = field(
+        "patch", choices=("patch", "halfspace", "none"),
+        doc="roughness in the Hertz spring: patch (mean over the static Hertz patch), "
+            "halfspace (equivalent roughness of the 2D half-space normal solution at the "
+            "static load: the change of approach at constant load; neglects the load "
+            "dependence of the patch, and the spring keeps hertz.coefficient) or none "
+            "(point value)")
     end_zone_length: float = field(10.0, bounds=(0.0, 500.0), unit="m", check="nonnegative",
                                    doc="damped end zones: length at each model end")
     end_zone_damping: float = field(5.0e4, bounds=(0.0, 1e10), unit="N s/m", check="nonnegative",

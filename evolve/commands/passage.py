@@ -2,7 +2,10 @@
 
 One time-domain passage of the case's wheels over ``[--x-start, --x-end]`` (default the
 evolution section, ``[0, evolution.section_length]``), with the viscous damping law, after
-the settled run-in (:mod:`evolve.timedomain.settle`).
+the settled run-in (:mod:`evolve.timedomain.settle`). With ``timedomain.contact_filter =
+"halfspace"`` the roughness (the CSV profile on its grid, or the ``--sine`` function sampled
+every 0.25 mm) becomes its aperiodic half-space equivalent roughness over the wheels' path
+(:func:`evolve.timedomain.passage.halfspace_roughness`).
 """
 
 from __future__ import annotations
@@ -101,6 +104,12 @@ def run(args) -> int:
 
     checks.check_step(case, case.operation.speed, case.timedomain.time_step, rough,
                       patch_half_lengths(case))
+    if case.timedomain.contact_filter == "halfspace":
+        # simulate_passage converts the roughness (a --sine function sampled every
+        # HALFSPACE_DX) to the aperiodic equivalent roughness over the wheels' path
+        from ..timedomain.passage import halfspace_load
+
+        halfspace_load(case)
     import dataclasses
 
     from ..timedomain.budget import check_passage
@@ -120,7 +129,8 @@ def run(args) -> int:
     if args.plot:
         plot_passage(res, case, args.plot)
     print(f"{case.name} at {res.speed * 3.6:g} km/h over [{res.x_start:g}, {res.x_end:g}] m, "
-          f"{res.time.size - 1} steps of {res.time_step:g} s, damping law viscous, run-in "
+          f"{res.time.size - 1} steps of {res.time_step:g} s, damping law viscous, contact "
+          f"filter {res.contact_filter}, run-in "
           f"{run_in.settle_length:.3g} m (section forces change {100 * run_in.change:.2g} % "
           "when it doubles)")
     for i in range(res.n_wheels):

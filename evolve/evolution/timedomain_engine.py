@@ -7,7 +7,9 @@ sleeper). The rail the wheels run on is the periodic section repeated along the 
 every wheel, over its whole simulated path (run-in, section and the wheelbase beyond it),
 sees the same corrugation as the section itself (a periodic
 :class:`~evolve.timedomain.passage.Profile`): the leading wheels never run off the
-profile while the trailing ones cross the section.
+profile while the trailing ones cross the section. With ``timedomain.contact_filter =
+"halfspace"`` that Profile holds the periodic half-space equivalent roughness of the
+section at the static wheel load, computed once per passage.
 
 Wear: the contact points of each wheel inside ``[0, L)`` and their forces go to
 :func:`evolve.wear.passage_wear` on the section extended by a margin on both sides (the
@@ -86,11 +88,19 @@ class TimeDomainEngine(PassageEngine):
         return got
 
     def _roughness(self, profile: np.ndarray):
-        """The section's profile repeated along the whole track (cell centres at ``(j + 1/2) dx``)."""
-        from ..timedomain.passage import Profile
+        """The section's profile repeated along the whole track (cell centres at ``(j + 1/2) dx``).
 
-        return Profile(x0=0.5 * self.grid.cell_size, dx=self.grid.cell_size,
-                       heights=np.asarray(profile, dtype=float), period=self.grid.length)
+        With ``timedomain.contact_filter = "halfspace"``: the periodic equivalent roughness
+        of the profile at the wheels' static load (equal for all wheels, else InputError;
+        :func:`evolve.timedomain.passage.halfspace_roughness`), once per passage.
+        """
+        from ..timedomain.passage import Profile, halfspace_roughness
+
+        rough = Profile(x0=0.5 * self.grid.cell_size, dx=self.grid.cell_size,
+                        heights=np.asarray(profile, dtype=float), period=self.grid.length)
+        if self.case.timedomain.contact_filter == "halfspace":
+            rough = halfspace_roughness(self.case, rough)
+        return rough
 
     def validate(self) -> None:
         """The time-step checks of every traffic speed (see :mod:`evolve.timedomain.checks`)."""

@@ -6,12 +6,14 @@ e.g. ``timedomain.time_step: 5e-05 s too large (max 2e-05 s for a 5000 Hz band)`
 Limits
 ------
 * Band: the highest frequency that matters, ``f_band = cutoff_frequency / CUTOFF_RATIO``,
-  must cover ``analysis.frequency_max`` and, with the patch filter, the frequency ``V / (2a)``
+  must cover ``analysis.frequency_max`` and, with the patch or half-space filter (``a`` the
+  static Hertz half length for both), the frequency ``V / (2a)``
   above which the filter removes the roughness (rail modes kept to 1.5x the band, the usual
   rule for modal track models; see tools/report/convergence_timedomain.md).
 * Time step: ``dt <= 1 / (STEPS_PER_PERIOD f_band)`` (contact-force accuracy; the exact
   modal discretisation itself has no stability limit) and the wheel travel per step
-  ``V dt`` at most half the filter half length ``a`` (patch) or the profile spacing (none).
+  ``V dt`` at most half the filter half length ``a`` (patch, halfspace) or the profile
+  spacing (none).
 * Model length: every wheel stays ``end_clearance`` from both ends at all times.
 * Wheels must be far enough apart that the residual flexibility between them is negligible
   (the time loop neglects it).
@@ -41,8 +43,14 @@ def check_step(case, speed: float, dt: float, roughness, half_lengths) -> None:
     fb = band(case)
     need = case.analysis.frequency_max
     why = f"analysis.frequency_max = {need:g} Hz"
+    if td.contact_filter == "halfspace":
+        # point sampling of r_eq, smooth at patch scale: the patch filter's rules apply
+        from ..contact2d import static_half_lengths
+
+        half_lengths = static_half_lengths(case)
+    patched = td.contact_filter in ("patch", "halfspace")
     a_min = float(np.min(half_lengths)) if np.size(half_lengths) else 0.0
-    if td.contact_filter == "patch" and a_min > 0:
+    if patched and a_min > 0:
         f_patch = speed / (2 * a_min)
         if f_patch > need:
             need, why = f_patch, f"the patch filter's pass band V/(2a) = {f_patch:.0f} Hz"
@@ -60,7 +68,7 @@ def check_step(case, speed: float, dt: float, roughness, half_lengths) -> None:
     pos = case.vehicle.wheel_positions
     travel = case.evolution.section_length + td.settle_length + (pos[-1] - pos[0])
     check_passage(travel / dl, len(pos), what="a passage over the evolution section")
-    if td.contact_filter == "patch" and a_min > 0:
+    if patched and a_min > 0:
         if dl > 0.5 * a_min * (1 + 1e-9):
             raise NumericsError(f"timedomain.time_step: {dt:g} s too large (max "
                                 f"{0.5 * a_min / speed:.3g} s: the wheel moves {dl:.3g} m per "

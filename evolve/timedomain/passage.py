@@ -16,8 +16,14 @@ says; results record it.
 Contact filter (``timedomain.contact_filter``): ``"patch"`` averages the roughness over the
 Hertz patch length ``2a`` at the wheel's static load (``a`` from
 :func:`evolve.contact2d.half_length` with the wheel radius), i.e. ``r_f(X) = (1/2a)
-int_{X-a}^{X+a} r``, the profile taken as linear between samples; ``"none"`` is the point
-value. A periodic :class:`Profile` (``period`` set) covers the whole track; outside an
+int_{X-a}^{X+a} r``, the profile taken as linear between samples; ``"halfspace"`` replaces
+the roughness by the equivalent roughness ``r_eq`` of the 2D elastic half-space normal
+solution (:func:`evolve.wear.halfspace.equivalent_roughness`: the change of approach at
+constant load, computed once per passage at the wheels' static load on a grid of cells,
+then sampled at the contact point; :func:`halfspace_roughness`); ``"none"`` is the point
+value. ``halfspace`` neglects the load dependence of the patch (a dynamic force changes
+the patch the true approach sees) and keeps the Hertz spring's ``C_H``; its time-step
+checks are those of the patch filter, since ``r_eq`` is smooth at patch scale. A periodic :class:`Profile` (``period`` set) covers the whole track; outside an
 aperiodic profile's range the roughness is 0.
 """
 
@@ -52,6 +58,9 @@ class Profile:
     dx: float
     heights: np.ndarray
     period: float | None = None
+    #: the heights are already the half-space equivalent roughness (``contact_filter =
+    #: "halfspace"``, :func:`halfspace_roughness`): passages sample them as given
+    equivalent: bool = False
 
     def __post_init__(self):
         h = np.asarray(self.heights, dtype=float)
@@ -155,7 +164,8 @@ class PassageResult:
     static_load : ndarray (n_wheels,)
         N.
     patch_half_length : ndarray (n_wheels,)
-        Contact filter half length ``a`` (m); 0 with ``contact_filter = "none"``.
+        Contact filter half length ``a`` (m); 0 with ``contact_filter = "none"`` or
+        ``"halfspace"`` (the equivalent roughness is sampled at the contact point).
     moving : bool
         True for a passage, False for fixed wheels.
     damping_law : str
@@ -230,10 +240,70 @@ def _model_key(case: Case) -> str:
 
 
 def patch_half_lengths(case: Case) -> np.ndarray:
-    """Contact-filter half length ``a`` (m) per wheel at its static load (0 for ``"none"``)."""
-    if case.timedomain.contact_filter == "none":
+    """Contact-filter half length ``a`` (m) per wheel at its static load (0 for ``"none"``
+    and ``"halfspace"``: the equivalent roughness is sampled at the contact point)."""
+    if case.timedomain.contact_filter in ("none", "halfspace"):
         return np.zeros(len(case.vehicle.static_load))
     return static_half_lengths(case)
+
+
+HALFSPACE_DX = 0.25e-3   #: m, grid on which a roughness function is sampled for ``halfspace``
+
+
+def halfspace_load(case: Case) -> float:
+    """The one static wheel load (N) the ``halfspace`` filter is computed at.
+
+    Raises InputError naming ``timedomain.contact_filter`` if the wheels' static loads
+    differ (a passage takes one roughness for all wheels).
+    """
+    loads = np.unique(np.asarray(case.vehicle.static_load, dtype=float))
+    if loads.size != 1:
+        raise InputError("timedomain.contact_filter: \"halfspace\" needs equal static loads "
+                         f"on all wheels (vehicle.static_load = {loads.tolist()} N); use "
+                         "\"patch\"")
+    return float(loads[0])
+
+
+def halfspace_roughness(case: Case, roughness: Roughness, x_lo: float = 0.0,
+                        x_hi: float = 0.0) -> Profile | None:
+    """The equivalent roughness ``r_eq`` (``contact_filter = "halfspace"``) of *roughness*,
+    as a :class:`Profile` to sample at the contact point (``equivalent`` set).
+
+    ``r_eq = evolve.wear.halfspace.equivalent_roughness`` at the wheels' static load
+    (:func:`halfspace_load`), on the profile's own grid at its sample points. A periodic
+    Profile gives a periodic result (the whole track, *x_lo*, *x_hi* unused). Otherwise
+    ``r_eq`` covers the wheel positions ``[x_lo, x_hi]`` (m): an aperiodic Profile on its
+    grid (zero outside its range, as it is sampled), a function ``r(X)`` sampled every
+    :data:`HALFSPACE_DX`, both padded beyond the window of the normal solution. None (a
+    smooth rail) stays None (``r_eq = 0``). An ``equivalent`` Profile is returned as is.
+    """
+    from ..wear.halfspace import WINDOW_FACTOR, equivalent_roughness, window_cells
+
+    if roughness is None or (isinstance(roughness, Profile) and roughness.equivalent):
+        return roughness
+    force = halfspace_load(case)
+    c = case.contact
+    kw = dict(force=force, e_prime=c.plane_strain_modulus, half_width=c.half_width,
+              wheel_radius=case.vehicle.wheel_radius)
+    if isinstance(roughness, Profile) and roughness.period is not None:
+        dx = roughness.dx
+        req = equivalent_roughness(roughness.heights, roughness.x0 - 0.5 * dx, dx,
+                                   periodic=True, **kw)
+        return Profile(x0=roughness.x0, dx=dx, heights=req, period=roughness.period,
+                       equivalent=True)
+    if not (np.isfinite(x_lo) and np.isfinite(x_hi) and x_hi >= x_lo):
+        raise InputError(f"halfspace_roughness: bad wheel range [{x_lo}, {x_hi}] m")
+    dx = roughness.dx if isinstance(roughness, Profile) else HALFSPACE_DX
+    half, _ = window_cells(force, dx, kw["e_prime"], kw["half_width"], kw["wheel_radius"],
+                           WINDOW_FACTOR)
+    pad = half + 4 * dx
+    base = roughness.x0 if isinstance(roughness, Profile) else x_lo - pad
+    j0 = int(np.floor((x_lo - pad - base) / dx))
+    j1 = int(np.ceil((x_hi + pad - base) / dx))
+    xg = base + dx * np.arange(j0, j1 + 1)
+    heights = sample_roughness(roughness, xg, 0.0)
+    req = equivalent_roughness(heights, xg[0] - 0.5 * dx, dx, periodic=False, **kw)
+    return Profile(x0=float(xg[0]), dx=dx, heights=req, equivalent=True)
 
 
 def model_origin(model: TrackModel, x_lo: float, x_hi: float) -> float:
@@ -254,7 +324,9 @@ def simulate_passage(case: Case, roughness: Roughness = None, *, x_start: float,
     case : Case
         Track, vehicle, Hertz and ``timedomain`` settings.
     roughness : Profile, callable ``r(X)`` or None
-        Rail roughness (m, positive down); None for a smooth rail.
+        Rail roughness (m, positive down); None for a smooth rail. With
+        ``contact_filter = "halfspace"`` it is converted once by :func:`halfspace_roughness`
+        over the wheels' path (unless already ``equivalent``).
     x_start, x_end : float
         Section every wheel traverses (m, track coordinate).
     wheel_positions : sequence, optional
@@ -304,6 +376,8 @@ def simulate_passage(case: Case, roughness: Roughness = None, *, x_start: float,
     X0 = x1_0 - offsets                               # track positions at t = 0
     steps = np.arange(n_steps + 1)
     X = X0[:, None] + dl * steps[None, :]
+    if td.contact_filter == "halfspace":
+        roughness = halfspace_roughness(case, roughness, float(X.min()), float(X.max()))
     r = np.stack([sample_roughness(roughness, X[i], a[i]) for i in range(nw)])
     out = _integrate(case, model, X0 - origin, V, dt, n_steps, r, nw)
     return PassageResult(time=dt * steps, position=X, roughness=r, speed=V, time_step=dt,
@@ -351,6 +425,9 @@ def simulate_fixed(case: Case, wheel_x, roughness: Roughness | np.ndarray = None
             n_steps = int(np.ceil(duration / dt - 1e-9))
         checks.check_step(case, V, dt, roughness, a)
         t = dt * np.arange(n_steps + 1)
+        if td.contact_filter == "halfspace":
+            roughness = halfspace_roughness(case, roughness, float(Xw.min()),
+                                            float(Xw.max() + V * t[-1]))
         r = np.stack([sample_roughness(roughness, Xw[i] + V * t, a[i]) for i in range(nw)])
     if n_steps < 1:
         raise InputError("simulate_fixed: need at least one step")

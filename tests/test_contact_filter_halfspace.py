@@ -1,0 +1,112 @@
+"""``timedomain.contact_filter = "halfspace"``: the equivalent roughness of the half-space
+normal solution in the time-domain passage, the engine and the checks."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.special import j0
+
+from evolve.case import load_case
+from evolve.contact2d import static_half_lengths
+from evolve.errors import InputError, NumericsError
+from evolve.evolution.engine import build_engine
+from evolve.evolution.traffic import resolve_traffic
+from evolve.timedomain import Profile, checks, simulate_passage, track_model
+from evolve.timedomain.passage import halfspace_roughness, patch_half_lengths
+
+CASE = Path(__file__).resolve().parents[1] / "cases" / "quickstart.toml"
+SECTION = 0.6
+FAST = [f"evolution.section_length={SECTION}", 'evolution.initial="flat"']
+
+
+def quick(contact_filter, *more):
+    return load_case(CASE, FAST + [f'timedomain.contact_filter="{contact_filter}"', *more])
+
+
+@pytest.fixture(scope="module")
+def halfspace():
+    case = quick("halfspace")
+    return case, track_model(case)
+
+
+def test_passage_sees_delta_j0_ka_of_a_small_sinusoid(halfspace, tmp_path):
+    """Linear theory: r_eq = Delta J0(k a) sin(k X) (flat-punch weighting of the profile);
+    the patch mean would be Delta sinc(k a) sin(k X)."""
+    import h5py
+
+    from evolve.timedomain.output import write_passage_h5
+
+    case, model = halfspace
+    a = static_half_lengths(case)[0]
+    delta, dx = 0.1e-6, case.evolution.cell_size
+    x = (np.arange(int(round(SECTION / dx))) + 0.5) * dx
+    seen = {}
+    for lam in (0.010, 0.025):
+        k = 2 * np.pi / lam
+        periodic = Profile(x0=0.5 * dx, dx=dx, heights=delta * np.sin(k * x), period=SECTION)
+        runs = [("periodic Profile", periodic)]
+        if lam == 0.010:   # a function: sampled every 0.25 mm, aperiodic over the path
+            runs.append(("function", lambda X, k=k: delta * np.sin(k * np.asarray(X))))
+        for what, rough in runs:
+            res = simulate_passage(case, rough, x_start=0.0, x_end=SECTION, model=model)
+            assert res.contact_filter == "halfspace"
+            assert np.all(res.patch_half_length == 0.0)
+            want = delta * j0(k * a) * np.sin(k * res.position)
+            err = np.abs(res.roughness - want).max() / delta
+            seen[(lam, what)] = err
+            assert err < 0.02, (lam, what, err)                # measured 0.18-0.50 %
+            if lam == 0.010:
+                mean = delta * np.sinc(k * a / np.pi) * np.sin(k * res.position)
+                assert np.abs(res.roughness - mean).max() / delta > 0.15   # measured 0.21
+    # the filter name flows into the passage file
+    out = tmp_path / "pass.h5"
+    write_passage_h5(res, case, model, out)
+    with h5py.File(out, "r") as f:
+        assert f.attrs["contact_filter"] == "halfspace"
+        assert np.all(f["patch_half_length"][...] == 0.0)
+
+
+def test_engine_passage_on_a_smooth_rail_is_that_of_no_filter(halfspace):
+    """The engine's passage with ``halfspace`` (r_eq of the flat section) against the same
+    settled passage with ``none`` on a smooth rail (roughness None)."""
+    import dataclasses
+
+    case, model = halfspace
+    engine = build_engine(case)
+    cond = resolve_traffic(case)[0]
+    engine.validate()
+    engine.passage(np.zeros(engine.grid.n_cells), cond)
+    got = engine.last_result
+    assert engine.describe()["contact_filter"] == got.contact_filter == "halfspace"
+    settled, _, run_in = engine._case_for(cond.speed)
+    none = dataclasses.replace(settled, timedomain=dataclasses.replace(
+        settled.timedomain, contact_filter="none"))
+    ref = simulate_passage(none, None, x_start=0.0, x_end=SECTION, speed=cond.speed,
+                           model=engine.model, origin=run_in.origin)
+    assert ref.contact_filter == "none" and ref.force.shape == got.force.shape
+    # r_eq of a smooth rail is 0 (to rounding, ~1e-19 m)
+    assert np.abs(got.roughness).max() < 1e-15
+    np.testing.assert_allclose(got.force, ref.force, rtol=1e-9, atol=0.0)
+
+
+def test_halfspace_keeps_the_patch_filter_checks():
+    """Point sampling of r_eq (a = 0 in the passage) but the band V/(2a) of the static patch."""
+    low = "timedomain.cutoff_frequency=3000"   # band 2000 Hz < V/(2a) = 2650 Hz
+    for name in ("patch", "halfspace"):
+        case = quick(name, low)
+        with pytest.raises(NumericsError, match="cutoff_frequency.*patch filter's pass band"):
+            simulate_passage(case, None, x_start=0.0, x_end=SECTION)
+    case = quick("halfspace")
+    assert np.all(patch_half_lengths(case) == 0.0)
+    V = case.operation.speed
+    with pytest.raises(NumericsError, match="timedomain.time_step"):
+        checks.check_step(case, V, 5e-5, None, patch_half_lengths(case))
+    # without a filter the same band passes (analysis.frequency_max = 2000 Hz)
+    checks.check_step(quick("none", low), V, 2e-5, None, np.zeros(4))
+
+
+def test_halfspace_needs_equal_static_loads():
+    case = quick("halfspace", "vehicle.static_load=[100e3, 100e3, 90e3, 90e3]")
+    with pytest.raises(InputError, match="timedomain.contact_filter"):
+        halfspace_roughness(case, lambda X: 0 * X, 0.0, 1.0)
