@@ -10,7 +10,12 @@ section, 0.25 mm cells, the quickstart's initial roughness spectrum), per engine
 Ratios are taken in this process: loop/engine (the run-file overhead) and each engine
 against the quasistatic engine (the baseline). The machine is printed with the results.
 
+``--contact-filters patch,halfspace`` times instead ``engine.passage`` of the time-domain
+engine alone for each ``timedomain.contact_filter`` (one shared track model; passages
+interleaved, ``--filter-repeats`` each, median), with the ratio to the first filter.
+
     python tools/bench_evolution.py [--passes N] [--td-passes N] [--case CASE]
+    python tools/bench_evolution.py --contact-filters patch,halfspace [--filter-repeats N]
 """
 
 from __future__ import annotations
@@ -67,11 +72,40 @@ def bench(case, passes: int) -> dict:
             "loop_ppm": 60 * passes / t_loop, "file_bytes": size}
 
 
+def bench_filters(case, filters, repeats: int) -> None:
+    """Median wall time of one time-domain ``engine.passage`` per contact filter (module doc)."""
+    grid = evolution_grid(case)
+    profile = initial_profile(case, grid)
+    engines = {}
+    for name in filters:
+        c = case.with_overrides([f"timedomain.contact_filter=\"{name}\""])
+        t0 = time.perf_counter()
+        engines[name] = (build_engine(c, grid), resolve_traffic(c)[0])
+        engines[name][0].passage(profile, engines[name][1])  # run-in check, compile, warm up
+        print(f"{name}: build + settled run-in + first passage {time.perf_counter() - t0:.1f} s")
+    walls = {name: [] for name in filters}
+    for _ in range(repeats):
+        for name, (engine, cond) in engines.items():
+            t0 = time.perf_counter()
+            engine.passage(profile, cond)
+            walls[name].append(time.perf_counter() - t0)
+    ref = float(np.median(walls[filters[0]]))
+    print(f"{'contact_filter':16s} {'median s/passage':>17s} {'vs ' + filters[0]:>12s}  "
+          f"all passages (s)")
+    for name, w in walls.items():
+        med = float(np.median(w))
+        print(f"{name:16s} {med:17.3f} {med / ref:12.3f}  {' '.join(f'{v:.3f}' for v in w)}")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", default=str(ROOT / "cases" / "class87-medium.toml"))
     ap.add_argument("--passes", type=int, default=200, help="quasistatic passages")
     ap.add_argument("--td-passes", type=int, default=10, help="time-domain passages (0: skip)")
+    ap.add_argument("--contact-filters", default="",
+                    help="comma-separated timedomain.contact_filter values: time-domain "
+                         "engine passages per filter only")
+    ap.add_argument("--filter-repeats", type=int, default=3)
     args = ap.parse_args()
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
           f"cpu_count {os.cpu_count()}, python {platform.python_version()}, numpy {np.__version__}")
@@ -80,6 +114,12 @@ def main() -> int:
     print(f"case: {base.name}, section {g.length:g} m, {g.n_cells} cells of "
           f"{g.cell_size * 1e3:g} mm, {base.vehicle.n_wheels} wheels, checkpoint every "
           f"{base.evolution.checkpoint_interval}, snapshot every {base.evolution.snapshot_interval}")
+    if args.contact_filters:
+        td = base.with_overrides(["evolution.dynamics=\"timedomain\"",
+                                  "supports.damping_law=\"viscous\""])
+        print(f"load average at start {os.getloadavg()[0]:.2f}")
+        bench_filters(td, args.contact_filters.split(","), args.filter_repeats)
+        return 0
     rows = {"quasistatic": bench(base, args.passes)}
     if args.td_passes > 0:
         try:
