@@ -103,7 +103,8 @@ class TimeDomainEngine(PassageEngine):
         return rough
 
     def validate(self) -> None:
-        """The time-step checks of every traffic speed (see :mod:`evolve.timedomain.checks`)."""
+        """The settled run-in and the time-step checks of every traffic speed
+        (:mod:`evolve.timedomain.settle`, :mod:`evolve.timedomain.checks`)."""
         from ..timedomain import checks
         from ..timedomain.passage import patch_half_lengths
         from .traffic import resolve_traffic
