@@ -593,19 +593,7 @@ def _separation(r, x0, dx, periodic, g0, xk, radius, h, valid):
 
 @njit(cache=True)
 def _shift(arr, s):
-    n = arr.shape[0]
-    if s == 0:
-        return
-    if s > 0:
-        for i in range(n):
-            arr[i] = arr[i + s] if i + s < n else 0.0
-    else:
-        for i in range(n - 1, -1, -1):
-            arr[i] = arr[i + s] if i + s >= 0 else 0.0
-
-
-@njit(cache=True)
-def _shift_int(arr, s):
+    """Shift *arr* by *s* cells towards lower indices in place, zero-filled (any dtype)."""
     n = arr.shape[0]
     if s == 0:
         return
@@ -737,7 +725,7 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
                     state[:] = 0
                 else:
                     _shift(p, sp)
-                    _shift_int(state, sp)
+                    _shift(state, sp)
             _predict_edges(p, h, dcell - round(dcell))
         first = False
         g0_prev = g0
