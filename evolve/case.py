@@ -212,6 +212,11 @@ class TimeDomain:
     settle_tolerance: float = field(0.005, bounds=(1e-6, 0.5), unit="1", check="positive",
                                     doc="settled start: largest relative change of the section "
                                         "forces when the run-in doubles")
+    running: str = field(
+        "continuous", choices=("continuous", "restart"),
+        doc="evolution runs: continuous (the vehicle runs on from one passage to the next, "
+            "the run-in only once; evolve.timedomain.continuous) or restart (every passage "
+            "from static equilibrium with the settled run-in)")
 
 
 @dataclass(frozen=True)

@@ -68,11 +68,13 @@ def test_passage_sees_delta_j0_ka_of_a_small_sinusoid(halfspace, tmp_path):
 
 
 def test_engine_passage_on_a_smooth_rail_is_that_of_no_filter(halfspace):
-    """The engine's passage with ``halfspace`` (r_eq of the flat section) against the same
-    settled passage with ``none`` on a smooth rail (roughness None)."""
+    """The (restart) engine's passage with ``halfspace`` (r_eq of the flat section) against
+    the same settled passage with ``none`` on a smooth rail (roughness None)."""
     import dataclasses
 
     case, model = halfspace
+    import dataclasses as dc
+    case = dc.replace(case, timedomain=dc.replace(case.timedomain, running="restart"))
     engine = build_engine(case)
     cond = resolve_traffic(case)[0]
     engine.validate()

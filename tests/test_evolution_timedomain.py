@@ -31,9 +31,11 @@ def path_density_volume(case, xw, force, kappa):
     return float(np.sum(dl * (xb[:, 0] + a[:, 0]) / 2 * (dens @ w)))
 
 
-def test_timedomain_passage_over_one_bay_conserves_wear():
+@pytest.mark.parametrize("running", ["restart", "continuous"])
+def test_timedomain_passage_over_one_bay_conserves_wear(running):
     case = load_case("cases/quickstart.toml", ["evolution.section_length=0.6",
-                                               "evolution.initial=\"flat\""])
+                                               "evolution.initial=\"flat\"",
+                                               f'timedomain.running="{running}"'])
     engine = build_engine(case)
     assert engine.name == "timedomain"
     cond = resolve_traffic(case)[0]
@@ -46,7 +48,14 @@ def test_timedomain_passage_over_one_bay_conserves_wear():
         np.testing.assert_allclose(np.diff(xw), dl, rtol=1e-9)   # positions X0 + k dl, rounded
         # exactly one period, one contact point per path step
         assert xw.size * dl == pytest.approx(engine.grid.length, rel=1e-12)
-        assert xw[0] >= -0.5 * dl and xw[-1] < engine.grid.length - 0.5 * dl
+        if running == "restart":
+            assert xw[0] >= -0.5 * dl and xw[-1] < engine.grid.length - 0.5 * dl
+        else:   # the path starts where the last one ended: a fixed phase of the section
+            assert 0.0 <= xw[0] < engine.grid.length
+            X = engine.last_result.position[i]
+            L = engine.grid.length
+            gap = np.mod(X[1:] - xw + 0.5 * L, L) - 0.5 * L   # circular difference
+            assert np.abs(gap).max() < 1e-9
         assert dl <= case.timedomain.time_step * cond.speed * (1 + 1e-12)
         # a smooth rail over one sleeper bay: the mean contact force is the static load
         assert fw.mean() == pytest.approx(case.vehicle.static_load[i], rel=3e-3)
@@ -59,17 +68,21 @@ def test_timedomain_passage_over_one_bay_conserves_wear():
     assert np.all(summary.contact_loss == 0) and np.all(summary.full_slip == 0)
 
 
-@pytest.mark.slow
 def test_timedomain_run_then_resume_is_bit_identical(tmp_path):
+    """Continuous running (the default): the vehicle's state goes into the checkpoint."""
     import h5py
 
     from evolve.cli import main
 
     a, b = tmp_path / "a.h5", tmp_path / "b.h5"
-    common = ["--quiet", "--set", "evolution.section_length=0.3"]
+    common = ["--quiet", "--set", "evolution.section_length=0.6"]
     assert main(["run", "cases/quickstart.toml", "-o", str(a), "--passes", "2", *common]) == 0
     assert main(["resume", str(a), "--passes", "2", "--quiet"]) == 0
     assert main(["run", "cases/quickstart.toml", "-o", str(b), "--passes", "4", *common]) == 0
     with h5py.File(a) as fa, h5py.File(b) as fb:
         assert np.array_equal(fa["state/profile"][...], fb["state/profile"][...])
         assert np.array_equal(fa["summary/peak_force"][...], fb["summary/peak_force"][...])
+        assert fa["state/engine/0/step"][0] > 0
+        for name in ("eta_re", "eta_im", "force", "wheel_velocity", "last_roughness"):
+            assert np.array_equal(fa[f"state/engine/0/{name}"][...],
+                                  fb[f"state/engine/0/{name}"][...])

@@ -18,7 +18,8 @@ CASES = Path(__file__).resolve().parents[1] / "cases"
 
 @pytest.fixture(scope="module")
 def engine():
-    case = load_case(CASES / "quickstart.toml")
+    """The restart engine: every passage from static equilibrium with the settled run-in."""
+    case = load_case(CASES / "quickstart.toml", ['timedomain.running="restart"'])
     eng = build_engine(case)
     eng.validate()
     return eng

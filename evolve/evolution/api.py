@@ -27,7 +27,7 @@ def start_run(case: Case, path, *, passes: int | None = None, force: bool = Fals
     engine = build_engine(case, grid)
     engine.validate()  # before the run file is (re)written
     create_run_file(path, case, profile, engine_attrs=engine.describe(), target_passes=n,
-                    force=force)
+                    force=force, engine_state=engine.state())
     return engine, profile, n
 
 
@@ -94,6 +94,7 @@ def resume_evolution(path, *, passes: int | None = None, case: Case | None = Non
     uninterrupted run. A run already at its target is left as it is. Returns the
     :class:`~.loop.LoopResult`; arguments as :func:`run_evolution`.
     """
+    from ..errors import InputError
     from .engine import build_engine
     from .loop import LoopResult
     from .runfile import run_lock
@@ -104,6 +105,10 @@ def resume_evolution(path, *, passes: int | None = None, case: Case | None = Non
             return LoopResult(state.passages_done, state.profile, 0, state.run_time,
                               state.passages_done)
         engine = build_engine(state.case, state.grid)
+        try:
+            engine.load_state(state.engine_state)
+        except ValueError as exc:
+            raise InputError(f"{state.path}: corrupt run file: {exc}") from None
         return _drive(state.path, engine, state.profile, passages_done=state.passages_done,
                       target=target, run_time=state.run_time, progress=progress, stop=stop)
 

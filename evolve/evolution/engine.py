@@ -141,6 +141,14 @@ class PassageEngine(abc.ABC):
         """Settings recorded in the run file (JSON-serialisable)."""
         return {"name": self.name}
 
+    def state(self) -> dict[str, np.ndarray]:
+        """What the engine carries from one passage to the next, as arrays of fixed shape
+        (checkpointed with the profile; empty: nothing, every passage starts afresh)."""
+        return {}
+
+    def load_state(self, arrays: dict[str, np.ndarray]) -> None:
+        """Continue from :meth:`state` arrays read back from a checkpoint."""
+
 
 PATH_BYTES_PER_STEP = 200  #: bytes per wheel path step of a quasi-static passage (arrays of the kernel)
 

@@ -6,8 +6,9 @@ snapshot is taken when ``(n + 1) % snapshot_interval == 0`` and a checkpoint is 
 when ``(n + 1) % checkpoint_interval == 0``, at the target, and when a stop was requested
 (SIGINT/SIGTERM, :mod:`.signals`). Nothing but the rows since the last checkpoint is kept
 in memory (and those of the checkpoint before, which the run file's spare copy lacks, see
-:class:`~.runfile.RunFileWriter`). The profile, the passage count and the seed determine the rest of the run, so a
-resumed run continues bit-identically.
+:class:`~.runfile.RunFileWriter`). The profile, the passage count, the seed and the engine's state
+(:meth:`~.engine.PassageEngine.state`, e.g. the vehicle of a continuous time-domain run)
+determine the rest of the run, so a resumed run continues bit-identically.
 
 Hooks: callables ``hook(passage, profile, summary, condition)`` run after each passage
 (``passage`` 1-based, after the update); ``checkpoint_hooks`` get ``(passage)`` after each
@@ -67,11 +68,13 @@ def run_passages(path, engine: PassageEngine, profile: np.ndarray, *, passages_d
     t_start = time.perf_counter()
 
     writer = RunFileWriter(path)
+    before = None   # the engine's state before a passage that failed (it matches `done`)
 
     def checkpoint():
         writer.checkpoint(passages_done=done, profile=profile,
                           run_time=run_time + time.perf_counter() - t_start,
-                          pending=pending, target_passes=target)
+                          pending=pending, target_passes=target,
+                          engine_state=engine.state() if before is None else before)
         pending.clear()
         for h in hooks.checkpoint:
             h(done)
@@ -83,6 +86,7 @@ def run_passages(path, engine: PassageEngine, profile: np.ndarray, *, passages_d
             t0 = time.perf_counter()
             view = profile.view()
             view.flags.writeable = False  # engines read the profile, never change it
+            before = engine.state()       # a passage refused below leaves it as it was
             try:
                 wear, summary = engine.passage(view, cond)
             except EdgeRegimeError as exc:
@@ -111,6 +115,7 @@ def run_passages(path, engine: PassageEngine, profile: np.ndarray, *, passages_d
                                     f"{done} written)")
             profile = profile + increment
             done += 1
+            before = None
             pending.records.append(PassageRecord(done, cond, summary, time.perf_counter() - t0,
                                                  shape))
             if done % e.snapshot_interval == 0:

@@ -177,6 +177,8 @@ class RunState:
     run_time: float           #: s, accumulated over run and resumes
     profile_sha256: str
     attrs: dict               #: the root attributes as read
+    #: the passage engine's state arrays (``state/engine``; empty: none recorded)
+    engine_state: dict = field(default_factory=dict)
 
 
 def profile_sha256(profile: np.ndarray) -> str:
@@ -301,10 +303,13 @@ def check_run_size(case: Case, n_cells: int, target_passes: int) -> None:
 
 
 def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
-                    engine_attrs: dict, target_passes: int, force: bool = False) -> None:
+                    engine_attrs: dict, target_passes: int, force: bool = False,
+                    engine_state: dict | None = None) -> None:
     """Write a new run file at passage 0 with the initial *profile* as snapshot 0.
 
-    Refuses (InputError) an existing *path* unless *force*.
+    *engine_state*: the engine's state arrays (``PassageEngine.state``, fixed shapes), kept
+    in ``state/engine`` and rewritten at every checkpoint. Refuses (InputError) an existing
+    *path* unless *force*.
     """
     import h5py
 
@@ -368,6 +373,10 @@ def create_run_file(path: str | os.PathLike, case: Case, profile: np.ndarray, *,
             s = f.create_group("state")
             _ds(s, "profile", profile, units="m",
                 description="rail profile r (positive downwards) after passages_done passages")
+            es = s.create_group("engine")
+            for name, value in (engine_state or {}).items():
+                _ds(es, name, value, units="SI", description="passage engine state after "
+                    "passages_done passages (PassageEngine.state)")
             sm = f.create_group("summary")
             for name, (dt, units, desc) in _PER_PASSAGE.items():
                 _ds(sm, name, shape=(0,), maxshape=(None,), dtype=dt, units=units,
@@ -465,13 +474,20 @@ def _append_pending(f, pending: Pending) -> None:
         _append(sn["band_level"], np.stack(levels))
 
 
-def _write_state(f, *, passages_done, profile, run_time, target_passes) -> None:
+def _write_state(f, *, passages_done, profile, run_time, target_passes,
+                 engine_state=None) -> None:
     f.attrs["passages_done"] = int(passages_done)
     f.attrs["run_time"] = float(run_time)
     if target_passes is not None:
         f.attrs["target_passes"] = int(target_passes)
     f.attrs["profile_sha256"] = profile_sha256(profile)
     f["state/profile"][...] = profile
+    for name, value in (engine_state or {}).items():
+        ds = f[f"state/engine/{name}"]       # created with the run file, fixed shape
+        if ds.shape != np.shape(value):
+            raise RuntimeError(f"engine state {name}: shape {np.shape(value)}, run file "
+                               f"{ds.shape}")
+        ds[...] = value
 
 
 def _write_error(exc: OSError, target: Path) -> InputError:
@@ -530,7 +546,8 @@ class RunFileWriter:
         self._lag: Pending | None = None  # what the spare lacks; None: no spare
 
     def checkpoint(self, *, passages_done: int, profile: np.ndarray, run_time: float,
-                   pending: Pending, target_passes: int | None = None) -> None:
+                   pending: Pending, target_passes: int | None = None,
+                   engine_state: dict | None = None) -> None:
         """Make *path* the run file after *passages_done* passages (atomically)."""
         import h5py
 
@@ -545,7 +562,8 @@ class RunFileWriter:
             with h5py.File(work, "r+") as f:
                 _append_pending(f, rows)
                 _write_state(f, passages_done=passages_done, profile=profile,
-                             run_time=run_time, target_passes=target_passes)
+                             run_time=run_time, target_passes=target_passes,
+                             engine_state=engine_state)
                 if rows.snapshots:
                     _growth(f)
             _fsync_path(work)
@@ -580,12 +598,13 @@ class RunFileWriter:
 
 
 def write_checkpoint(path: str | os.PathLike, *, passages_done: int, profile: np.ndarray,
-                     run_time: float, pending: Pending, target_passes: int | None = None) -> None:
+                     run_time: float, pending: Pending, target_passes: int | None = None,
+                     engine_state: dict | None = None) -> None:
     """One checkpoint without a spare: a whole-file copy (see :class:`RunFileWriter`)."""
     w = RunFileWriter(path)
     try:
         w.checkpoint(passages_done=passages_done, profile=profile, run_time=run_time,
-                     pending=pending, target_passes=target_passes)
+                     pending=pending, target_passes=target_passes, engine_state=engine_state)
     finally:
         w.close()
 
@@ -605,7 +624,7 @@ def open_run(path: str | os.PathLike, *, verify: bool = True,
     return RunState(path=r.path, case=r.case, grid=evolution_grid(r.case), profile=r.profile,
                     passages_done=r.passages_done, target_passes=r.target_passes,
                     run_time=float(r.attrs["run_time"]), profile_sha256=r.profile_sha256,
-                    attrs=r.attrs)
+                    attrs=r.attrs, engine_state=r.engine_state)
 
 
 def read_info(path: str | os.PathLike) -> dict:

@@ -59,6 +59,8 @@ class RunContents:
     profile_sha256: str       #: computed from the stored profile
     profile_sha256_ok: bool
     case: object = None       #: the recorded Case (``load_case=True``)
+    #: ``state/engine`` datasets by name relative to it (the passage engine's state)
+    engine_state: dict = None
 
 
 def _value(v):
@@ -230,6 +232,7 @@ def _read(f, p, verify, load_case, check_version, version, fmt_version, kind, sh
                          f"the recorded {attrs['profile_sha256'][:12]}...")
     if verify and not np.all(np.isfinite(profile)):
         raise InputError(f"{p}: corrupt run file: state/profile not finite")
+    engine_state = _engine_state(f, p, verify)
     case = None
     if load_case:
         case = recorded_case(p, attrs)
@@ -245,7 +248,33 @@ def _read(f, p, verify, load_case, check_version, version, fmt_version, kind, sh
     return RunContents(path=p, attrs=attrs, n_cells=sizes["c"], n_wheels=n_w,
                        n_snapshots=sizes["s"], summary_rows=sizes["r"], passages_done=done,
                        target_passes=target, profile=profile, profile_sha256=sha,
-                       profile_sha256_ok=ok, case=case)
+                       profile_sha256_ok=ok, case=case, engine_state=engine_state)
+
+
+def _engine_state(f, p: Path, verify: bool) -> dict:
+    """The datasets under ``state/engine`` (checksums read with *verify*; finite)."""
+    import h5py
+
+    g = f.get("state/engine")
+    if g is None:
+        return {}
+    if not isinstance(g, h5py.Group):
+        raise InputError(f"{p}: corrupt run file: state/engine is not a group")
+    names = []
+    g.visititems(lambda name, obj: names.append(name) if isinstance(obj, h5py.Dataset)
+                 else None)
+    out = {}
+    for name in names:
+        try:
+            value = np.asarray(g[name][()])
+        except (OSError, RuntimeError, ValueError, TypeError) as exc:
+            raise InputError(f"{p}: corrupt run file: dataset state/engine/{name} "
+                             f"({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})"
+                             ) from None
+        if verify and value.dtype.kind == "f" and not np.all(np.isfinite(value)):
+            raise InputError(f"{p}: corrupt run file: state/engine/{name} not finite")
+        out[name] = value
+    return out
 
 
 def recorded_case(p: Path, attrs: dict):

@@ -18,6 +18,18 @@ margin), and the deposit is folded back modulo ``L``:
 every rail cell is passed exactly once per wheel and no wear is lost at the ends. To make
 the path cover exactly one period, the time step is reduced to ``dt' = L / (V m)`` with
 ``m = ceil(L / (V dt))`` steps (never above ``timedomain.time_step``).
+
+Running (``timedomain.running``): ``continuous`` (default) keeps one vehicle running on
+over the periodic section, one section length per passage, with the settled run-in only
+before the first passage of each traffic speed (:class:`evolve.timedomain.continuous.
+ContinuousRun`; its state goes into every checkpoint, :meth:`TimeDomainEngine.state`).
+Each wheel's path in a passage then starts where its last one ended, at a fixed phase
+``phi_i`` of the section: the contact points ``phi_i + k dl`` (``k = 0 .. m - 1``) cover
+every cell once, and the wear kernel gets the profile rolled so that the path lies in
+the extended grid. ``restart`` runs every passage from static equilibrium with the
+settled run-in (run-in, section and the wheelbase beyond it: about 20 m of travel for
+3 m of section on the reference case); both give one passage of every wheel over every
+cell on the profile as it was at the start of the passage.
 """
 
 from __future__ import annotations
@@ -53,6 +65,9 @@ class TimeDomainEngine(PassageEngine):
         n, mc = self.grid.n_cells, self.margin_cells
         self._ext_index = np.arange(-mc, n + mc) % n   # extended cell -> section cell
         self._cases: dict[float, tuple[Case, int, RunIn]] = {}
+        self.continuous = case.timedomain.running == "continuous"
+        #: continuous running: one vehicle per traffic speed (m/s), started on first use
+        self._runs: dict[float, object] = {}
         #: contact points (m) and forces (N) of each wheel in the section, last passage
         self.last_paths: list[tuple[np.ndarray, np.ndarray]] = []
         #: the whole time-domain result of the last passage
@@ -67,7 +82,7 @@ class TimeDomainEngine(PassageEngine):
         return {"name": self.name, "damping_law": "viscous", "time_step_max": td.time_step,
                 "model_length": self.model.length, "contact_filter": td.contact_filter,
                 "curvature_filter": self.curvature_profiles.mode,
-                "run_in": run_in,
+                "run_in": run_in, "running": td.running,
                 "wear": "evolve.wear.passage_wear, path folded onto the periodic section"}
 
     def _case_for(self, speed: float) -> tuple[Case, int, RunIn]:
@@ -111,40 +126,133 @@ class TimeDomainEngine(PassageEngine):
 
         for condition in resolve_traffic(self.case):
             case, _, _ = self._case_for(condition.speed)
+            if self.continuous:
+                self._run_for(condition.speed)   # section length, model room
             rough = self._roughness(np.zeros(self.grid.n_cells))
             checks.check_step(case, condition.speed, case.timedomain.time_step, rough,
                               patch_half_lengths(case))
 
-    def passage(self, profile, condition: TrafficCondition):
-        from ..timedomain.passage import simulate_passage
-        from ..wear import passage_wear
+    def _run_for(self, speed: float):
+        """The continuous run of traffic speed *speed* (m/s), built on first use."""
+        from ..timedomain.continuous import ContinuousRun
+
+        run = self._runs.get(speed)
+        if run is None:
+            case, m, run_in = self._case_for(speed)
+            run = ContinuousRun(case, self.model, speed, self.grid.length, m,
+                                run_in.settle_length)
+            self._runs[speed] = run
+        return run
+
+    def state(self) -> dict[str, np.ndarray]:
+        """The engine's state for a checkpoint: the continuous run of every traffic speed
+        (fixed shapes, ``{speed index}/{name}``; empty for ``running = "restart"``)."""
+        from .traffic import resolve_traffic
+
+        if not self.continuous:
+            return {}
+        out = {}
+        for j, cond in enumerate(resolve_traffic(self.case)):
+            for k, v in self._run_for(cond.speed).state_arrays().items():
+                out[f"{j}/{k}"] = v
+        return out
+
+    def load_state(self, arrays: dict[str, np.ndarray]) -> None:
+        """Continue from :meth:`state` (a resumed run)."""
+        from .traffic import resolve_traffic
+
+        if not self.continuous:
+            return
+        for j, cond in enumerate(resolve_traffic(self.case)):
+            prefix = f"{j}/"
+            self._run_for(cond.speed).load_state(
+                {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)})
+
+    def _sampler(self, rough, case):
+        """``sample(X)``: the dynamics' roughness under each wheel at ``X`` ``(nw, n)`` (m),
+        relative to the section mean (:mod:`evolve.timedomain.continuous`)."""
+        from ..timedomain.passage import patch_half_lengths, sample_roughness
+
+        a = patch_half_lengths(case)
+        mean = float(np.mean(rough.heights))
+
+        def sample(X):
+            return np.stack([sample_roughness(rough, X[i], a[i]) for i in range(X.shape[0])]) \
+                - mean
+        return sample
+
+    def _continuous_paths(self, profile, condition):
+        """One passage of the continuous run: ``(paths, result)``, paths per wheel
+        ``(x, F, ext_index, x0)`` for the wear kernel on the rolled extended grid."""
+        from ..timedomain.passage import PassageResult, patch_half_lengths
 
         case, m, run_in = self._case_for(condition.speed)
-        L, dx = self.grid.length, self.grid.cell_size
+        L, dx, n, mc = self.grid.length, self.grid.cell_size, self.grid.n_cells, \
+            self.margin_cells
+        run = self._run_for(condition.speed)
+        out = run.advance(self._sampler(self._roughness(profile), case))
+        X = out["position"]
+        dl = run.path_step
+        paths = []
+        for i in range(self.n_wheels):
+            phase = float(X[i, 1] % L)
+            c0 = int(np.floor(phase / dx))
+            xw = phase + dl * np.arange(m)
+            ext_index = (np.arange(-mc, n + mc + 1) + c0) % n
+            paths.append((xw, out["force"][i, 1:], ext_index, (c0 - mc) * dx))
+        nw = self.n_wheels
+        res = PassageResult(
+            time=run.dt * np.arange(m + 1), position=X, force=out["force"],
+            wheel_displacement=out["wheel_displacement"],
+            rail_displacement=out["rail_displacement"], compression=out["compression"],
+            roughness=out["roughness"], loss_steps=out["loss_steps"], speed=condition.speed,
+            time_step=run.dt, x_start=float("nan"), x_end=float("nan"),
+            static_load=np.asarray(case.vehicle.static_load, dtype=float)[:nw],
+            patch_half_length=patch_half_lengths(case), moving=True,
+            contact_filter=case.timedomain.contact_filter,
+            settle_length=run_in.settle_length, newton_failures=out["newton_failures"])
+        return paths, res
+
+    def _restart_paths(self, profile, condition):
+        """One passage from static equilibrium with the settled run-in: ``(paths, result)``."""
+        from ..timedomain.passage import simulate_passage
+
+        case, m, run_in = self._case_for(condition.speed)
+        L, dx, mc = self.grid.length, self.grid.cell_size, self.margin_cells
         rough = self._roughness(profile)
         res = simulate_passage(case, rough, x_start=0.0, x_end=L, speed=condition.speed,
                                model=self.model, origin=run_in.origin)
-        self.last_result = res
         dl = res.path_step
-        n, mc = self.grid.n_cells, self.margin_cells
+        paths = []
+        for i in range(self.n_wheels):
+            X, F = res.position[i], res.force[i]
+            sel = (X >= -0.5 * dl) & (X < L - 0.5 * dl)  # m points, one per path step
+            xw, fw = X[sel], F[sel]
+            if xw.size != m:
+                raise RuntimeError(f"timedomain engine: wheel {i + 1} has {xw.size} path "
+                                   f"points in the section, expected {m}")
+            paths.append((xw, fw, self._ext_index, -mc * dx))
+        return paths, res
+
+    def passage(self, profile, condition: TrafficCondition):
+        from ..wear import passage_wear
+
+        case, m, run_in = self._case_for(condition.speed)
+        get = self._continuous_paths if self.continuous else self._restart_paths
+        paths, res = get(profile, condition)
+        self.last_result = res
+        n, dx = self.grid.n_cells, self.grid.cell_size
         seen = self.curvature_profiles(profile)
         total = np.zeros(n)
         nw = self.n_wheels
         peak, mean_f, mean_w = np.zeros(nw), np.zeros(nw), np.zeros(nw)
         loss, slide, nonh = (np.zeros(nw, dtype=np.int64) for _ in range(3))
-        self.last_paths = []
-        for i in range(nw):
-            X, F = res.position[i], res.force[i]
-            sel = (X >= -0.5 * dl) & (X < L - 0.5 * dl)  # m points, one per path step
-            xw, fw = X[sel], F[sel]
-            self.last_paths.append((xw, fw))
-            if xw.size != m:
-                raise RuntimeError(f"timedomain engine: wheel {i + 1} has {xw.size} path "
-                                   f"points in the section, expected {m}")
-            ext = np.ascontiguousarray(seen[i][self._ext_index])
-            w = passage_wear(case.contact, case.vehicle.wheel_radius, ext, -mc * dx,
+        self.last_paths = [(xw, fw) for xw, fw, _, _ in paths]
+        for i, (xw, fw, ext_index, x0) in enumerate(paths):
+            ext = np.ascontiguousarray(seen[i][ext_index])
+            w = passage_wear(case.contact, case.vehicle.wheel_radius, ext, x0,
                              dx, xw, fw, traction=condition.traction, periodic=False)
-            folded = np.bincount(self._ext_index, weights=w.wear, minlength=n)
+            folded = np.bincount(ext_index, weights=w.wear, minlength=n)
             total += folded
             peak[i], mean_f[i], mean_w[i] = fw.max(), fw.mean(), folded.mean()
             c = w.counts

@@ -179,10 +179,14 @@ class TrackModel:
 
     def _build_grid(self) -> ModalGrid:
         td = self.case.timedomain
-        lo = max(td.end_clearance - 0.5, 0.0)
+        s = self.case.supports.spacing
+        # on the sleeper lattice (s / h whole, x0 a support's edge): the interpolation error
+        # then repeats with every span, wherever the model lies along the track, like the
+        # track itself (continuous running moves the model by whole spans)
+        lo = max(np.floor((td.end_clearance - 0.5) / s), 0.0) * s
         hi = min(self.length - td.end_clearance + 0.5, self.length)
         kmax = float(self.modes.wavenumber.max())
-        h = GRID_KH / kmax
+        h = s / np.ceil(s * kmax / GRID_KH)
         npt = int(np.ceil((hi - lo) / h)) + 1
         x = lo + h * np.arange(npt)
         v = self.shapes(x)

@@ -235,7 +235,8 @@ def _model_key(case: Case) -> str:
     d = case.to_dict()
     sup = dict(d["supports"], damping_law=DAMPING_LAW)   # the model ignores the law setting
     td = {k: v for k, v in d["timedomain"].items()
-          if k not in ("time_step", "settle_length", "settle_tolerance", "contact_filter")}   # not in the model
+          if k not in ("time_step", "settle_length", "settle_tolerance", "contact_filter",
+                       "running")}   # not in the model
     return json.dumps([d["rail"], sup, td], sort_keys=True)
 
 
@@ -455,51 +456,107 @@ def _loads(case: Case, nw: int) -> np.ndarray:
     return _broadcast(np.asarray(case.vehicle.static_load, dtype=float), nw)
 
 
-def _integrate(case: Case, model: TrackModel, x_local: np.ndarray, speed: float, dt: float,
-               n_steps: int, r: np.ndarray, nw: int, initial: str = "static") -> dict:
-    """Initial state, then the numba time loop; returns the result arrays."""
-    checks.check_wheel_coupling(model, x_local)
+def kernel_coefficients(model: TrackModel, dt: float) -> tuple[np.ndarray, ...]:
+    """The time loop's modal coefficients for step *dt* (s): ``E`` (re, im), ``w Gamma1``
+    (re, im) and ``H = w (E Gamma1 + Gamma0)`` (re, im), contiguous, cached on the model."""
+    key = ("kernel", float(dt))
+    got = model._cache.get(key)
+    if got is None:
+        E, g0, g1 = model.discretisation(dt)
+        w = model.weights
+        H = w * (E * g1 + g0)
+        G1 = w * g1
+        got = tuple(np.ascontiguousarray(a) for a in (E.real, E.imag, G1.real, G1.imag,
+                                                      H.real, H.imag))
+        model._cache[key] = got
+    return got
+
+
+@dataclass
+class WheelState:
+    """The state of the wheels on the track between calls of the time loop (SI).
+
+    ``eta_re + i eta_im``: the weighted modal predictor ``w (E eta_k + Gamma0 g_k)`` of the
+    track (:func:`evolve.timedomain.integrate.run`); per wheel: displacement ``u_w`` and
+    velocity ``v_w`` (m, m/s, down positive), contact force (N), Hertz compression (m).
+    """
+
+    eta_re: np.ndarray
+    eta_im: np.ndarray
+    u_w: np.ndarray
+    v_w: np.ndarray
+    force: np.ndarray
+    compression: np.ndarray
+
+
+def static_state(case: Case, model: TrackModel, x_local: np.ndarray, dt: float,
+                 r0: np.ndarray, initial: str = "static") -> tuple[WheelState, np.ndarray]:
+    """Wheels at local positions *x_local* (m) over roughness *r0* (m) in static equilibrium
+    at rest (``initial = "static"``), or track and wheels undeformed, the wheels just
+    touching (``"rest"``). Returns the state and the rail displacement at the wheels (m)."""
+    nw = x_local.size
     load = _loads(case, nw)
-    mass = _broadcast(np.asarray(case.vehicle.wheel_mass, dtype=float), nw)
     chz = np.full(nw, case.hertz.coefficient)
     E, g0, g1 = model.discretisation(dt)
-    grid = model.grid
     lam = model.eigenvalues
-    phi0, res0 = grid.interpolate(x_local)                         # as the time loop sees them
+    phi0, res0 = model.grid.interpolate(x_local)                  # as the time loop sees them
     if initial == "static":
         force = load.copy()
         eta = -(phi0.T @ force) / lam
         ur = np.real((phi0 * model.weights) @ eta) + res0 * force
-        uw = ur + (force / chz) ** (2.0 / 3.0) + r[:, 0]
+        uw = ur + (force / chz) ** (2.0 / 3.0) + r0
     elif initial == "rest":
         force = np.zeros(nw)
         eta = np.zeros(model.n_modes, dtype=complex)
-        uw = r[:, 0].copy()
+        ur = np.zeros(nw)
+        uw = np.asarray(r0, dtype=float).copy()
     else:
         raise InputError(f"initial: expected 'static' or 'rest', got {initial!r}")
-    vw = np.zeros(nw)
+    pred = model.weights * (E * eta + g0 * (phi0.T @ force))     # weighted predictor eta^_1
+    state = WheelState(np.ascontiguousarray(pred.real), np.ascontiguousarray(pred.imag),
+                       uw.astype(float), np.zeros(nw), force.astype(float),
+                       (uw - ur - r0).astype(float))
+    return state, ur
+
+
+def integrate_steps(case: Case, model: TrackModel, state: WheelState, x_local: np.ndarray,
+                    speed: float, dt: float, r: np.ndarray, rail0: np.ndarray | None = None
+                    ) -> dict:
+    """Steps ``1..n`` of the time loop from *state* (updated in place); ``r[:, k]`` is the
+    roughness under each wheel at step k (m, column 0 the one of *state*), wheel i at
+    ``x_local[i] + speed k dt`` (local, m). Returns the result arrays ``(nw, n + 1)``, column
+    0 the state's (the rail displacement there is *rail0*, NaN if not given)."""
+    nw = x_local.size
+    n_steps = r.shape[1] - 1
+    load = _loads(case, nw)
+    mass = _broadcast(np.asarray(case.vehicle.wheel_mass, dtype=float), nw)
+    chz = np.full(nw, case.hertz.coefficient)
+    grid = model.grid
     n1 = n_steps + 1
     F, UW, UR, D = (np.empty((nw, n1)) for _ in range(4))
     loss = np.zeros(nw, dtype=np.int64)
     newton_fail = np.zeros(nw, dtype=np.int64)
-    ur0 = np.real((phi0 * model.weights) @ eta) + res0 * force     # step 0 outputs
-    F[:, 0], UW[:, 0], UR[:, 0] = force, uw, ur0
-    D[:, 0] = uw - ur0 - r[:, 0]
-    loss += force <= 0.0
-    w = model.weights
-    pred = w * (E * eta + g0 * (phi0.T @ force))                    # weighted predictor eta^_1
-    H = w * (E * g1 + g0)
-    G1 = w * g1
-    eta_re, eta_im = np.ascontiguousarray(pred.real), np.ascontiguousarray(pred.imag)
-    sweeps = run(E.real.copy(), E.imag.copy(), G1.real.copy(), G1.imag.copy(), H.real.copy(),
-        H.imag.copy(), grid.values_re, grid.values_im, grid.residual, grid.x0, grid.h,
-        np.ascontiguousarray(x_local, dtype=float), float(speed), float(dt), int(n_steps),
-        np.ascontiguousarray(r), mass, load, chz, eta_re, eta_im, uw.astype(float), vw,
-        force.astype(float), F, UW, UR, D, loss, newton_fail)
+    F[:, 0], UW[:, 0], D[:, 0] = state.force, state.u_w, state.compression
+    UR[:, 0] = np.nan if rail0 is None else rail0
+    loss += state.force <= 0.0
+    sweeps = run(*kernel_coefficients(model, dt), grid.values_re, grid.values_im,
+                 grid.residual, grid.x0, grid.h, np.ascontiguousarray(x_local, dtype=float),
+                 float(speed), float(dt), int(n_steps), np.ascontiguousarray(r), mass, load,
+                 chz, state.eta_re, state.eta_im, state.u_w, state.v_w, state.force, F, UW,
+                 UR, D, loss, newton_fail)
     if sweeps >= MAX_CONTACT_SWEEPS:
         raise checks.NumericsError("timedomain: the coupled contact forces did not converge "
                                    "in a step (timedomain.time_step too large for the contact)")
     if not (np.all(np.isfinite(F)) and np.all(np.isfinite(UW))):
         raise checks.NumericsError("timedomain: the time integration produced non-finite values")
+    state.compression = D[:, -1].copy()
     return dict(force=F, wheel_displacement=UW, rail_displacement=UR, compression=D,
                 loss_steps=loss, newton_failures=newton_fail)
+
+
+def _integrate(case: Case, model: TrackModel, x_local: np.ndarray, speed: float, dt: float,
+               n_steps: int, r: np.ndarray, nw: int, initial: str = "static") -> dict:
+    """Initial state, then the numba time loop; returns the result arrays."""
+    checks.check_wheel_coupling(model, x_local)
+    state, ur0 = static_state(case, model, x_local, dt, r[:, 0], initial)
+    return integrate_steps(case, model, state, x_local, speed, dt, r, rail0=ur0)
