@@ -49,8 +49,12 @@ def test_zero_shift_is_the_identity(setup):
     _, model, _, _ = setup
     P = rail_shift_matrix(model.modes, model.case.rail, 0.0)
     assert np.abs(P - np.eye(P.shape[0])).max() < 1e-12      # mass-orthonormal modes
-    S = window_shift(model, 0)
-    assert np.abs(S - np.eye(S.shape[0])).max() < 1e-6
+    rng = np.random.default_rng(3)
+    er, ei = rng.standard_normal(model.n_modes), rng.standard_normal(model.n_modes)
+    ei[model.weights < 1.5] = 0.0                  # real modes carry no imaginary part
+    a, b = er.copy(), ei.copy()
+    apply_shift(model, window_shift(model, 0), a, b)
+    assert np.abs(a - er).max() < 1e-6 and np.abs(b - ei).max() < 1e-6
 
 
 @pytest.mark.parametrize("n_spans", [1, 7])

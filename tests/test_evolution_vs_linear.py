@@ -39,7 +39,8 @@ def setup():
 
 @pytest.mark.parametrize("wavelength", [0.025, 0.040, 0.060])
 def test_single_wheel_sinusoid_growth_matches_linear(setup, wavelength):
-    case, engine = setup
+    case, _ = setup
+    engine = build_engine(case)    # a vehicle of its own (continuous running carries it on)
     x = (np.arange(engine.grid.n_cells) + 0.5) * engine.grid.cell_size
     basis = np.exp(-2j * np.pi * x / wavelength)
     r = AMPLITUDE * np.sin(2 * np.pi * x / wavelength)

@@ -55,7 +55,7 @@ def test_bad_settings_with_force_keep_the_existing_run_file(tmp_path, capsys):
 
     out = tmp_path / "r.h5"
     args = ["run", str(CASES / "quickstart.toml"), "-o", str(out), "--passes", "1", "--quiet",
-            "--set", "evolution.section_length=0.3"]
+            "--set", "evolution.section_length=0.6"]
     assert main(args) == 0
     before = out.read_bytes()
     assert main(args + ["--force", "--set", "timedomain.time_step=1e-3"]) == 2

@@ -5,7 +5,12 @@ section, 0.25 mm cells, the quickstart's initial roughness spectrum), per engine
 
 * ``engine``: ``engine.passage`` alone over the evolving profile (the physics);
 * ``loop``: the whole controller into a run file (snapshots, spectra, atomic checkpoints
-  every ``checkpoint_interval`` passages), the same number of passages.
+  every ``checkpoint_interval`` passages), the same number of passages, on a fresh engine
+  (a continuous time-domain engine carries its vehicle from one passage to the next).
+
+The time-domain engine is timed for each ``timedomain.running`` (``--running``):
+``continuous`` (the default: the run-in once) and ``restart`` (every passage from static
+equilibrium with the settled run-in; a tenth of the passages).
 
 Ratios are taken in this process: loop/engine (the run-file overhead) and each engine
 against the quasistatic engine (the baseline). The machine is printed with the results.
@@ -54,15 +59,19 @@ def bench(case, passes: int) -> dict:
     cond = resolve_traffic(case)[0]
     engine.passage(profile, cond)  # compile / warm up
     build = time.perf_counter() - t0
+    engine = build_engine(case, grid)  # afresh (the model is cached); its first passage
+    # includes the run-in of a continuous engine
     p = profile.copy()
     t0 = time.perf_counter()
     for _ in range(passes):
         wear, _ = engine.passage(p, cond)
         p = p + case.evolution.wear_scale * wear
     t_engine = time.perf_counter() - t0
+    engine = build_engine(case, grid)   # afresh: a continuous engine carries its vehicle on
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "bench.h5"
-        create_run_file(path, case, profile, engine_attrs=engine.describe(), target_passes=passes)
+        create_run_file(path, case, profile, engine_attrs=engine.describe(), target_passes=passes,
+                        engine_state=engine.state())
         t0 = time.perf_counter()
         res = run_passages(path, engine, profile, passages_done=0, target=passes)
         t_loop = time.perf_counter() - t0
@@ -101,7 +110,10 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--case", default=str(ROOT / "cases" / "class87-medium.toml"))
     ap.add_argument("--passes", type=int, default=200, help="quasistatic passages")
-    ap.add_argument("--td-passes", type=int, default=10, help="time-domain passages (0: skip)")
+    ap.add_argument("--td-passes", type=int, default=100,
+                    help="continuous time-domain passages (restart: a tenth; 0: skip)")
+    ap.add_argument("--running", default="continuous,restart",
+                    help="timedomain.running values to time")
     ap.add_argument("--contact-filters", default="",
                     help="comma-separated timedomain.contact_filter values: time-domain "
                          "engine passages per filter only")
@@ -121,13 +133,17 @@ def main() -> int:
         bench_filters(td, args.contact_filters.split(","), args.filter_repeats)
         return 0
     rows = {"quasistatic": bench(base, args.passes)}
-    if args.td_passes > 0:
+    for running in args.running.split(","):
+        if args.td_passes <= 0:
+            break
         try:
             td = base.with_overrides(["evolution.dynamics=\"timedomain\"",
-                                      "supports.damping_law=\"viscous\""])
-            rows["timedomain"] = bench(td, args.td_passes)
+                                      "supports.damping_law=\"viscous\"",
+                                      f"timedomain.running=\"{running}\""])
+            n = args.td_passes if running == "continuous" else max(2, args.td_passes // 10)
+            rows[f"td-{running}"] = bench(td, n)
         except Exception as exc:  # report, do not hide, an unavailable engine
-            print(f"timedomain: not benchmarked ({exc.__class__.__name__}: {exc})")
+            print(f"timedomain ({running}): not benchmarked ({exc.__class__.__name__}: {exc})")
     q = rows["quasistatic"]["engine_ppm"]
     print(f"{'engine':12s} {'build+warm-up s':>16s} {'engine pass/min':>16s} "
           f"{'loop pass/min':>14s} {'loop/engine':>12s} {'vs quasistatic':>15s}")

@@ -50,6 +50,30 @@ if TYPE_CHECKING:
 
 MARGIN = 0.05  #: m of extended grid on each side for patches reaching past the section ends
 
+_POOL: list = []
+
+
+def wear_threads() -> int:
+    """Threads for the wheels' wear kernels: 2 at most, 1 with ``NUMBA_NUM_THREADS=1`` or
+    one CPU."""
+    import os
+
+    import numba
+
+    return max(1, min(2, int(numba.config.NUMBA_NUM_THREADS), os.cpu_count() or 1))
+
+
+def _wear_pool():
+    """A shared thread pool of :func:`wear_threads` workers, or None for one."""
+    if wear_threads() < 2:
+        return None
+    if not _POOL:
+        from concurrent.futures import ThreadPoolExecutor
+
+        _POOL.append(ThreadPoolExecutor(max_workers=wear_threads(),
+                                        thread_name_prefix="evolve-wear"))
+    return _POOL[0]
+
 
 class TimeDomainEngine(PassageEngine):
     """Four-wheel time-domain passage + micro-slip wear (module docstring)."""
@@ -248,10 +272,20 @@ class TimeDomainEngine(PassageEngine):
         peak, mean_f, mean_w = np.zeros(nw), np.zeros(nw), np.zeros(nw)
         loss, slide, nonh = (np.zeros(nw, dtype=np.int64) for _ in range(3))
         self.last_paths = [(xw, fw) for xw, fw, _, _ in paths]
-        for i, (xw, fw, ext_index, x0) in enumerate(paths):
+
+        def wheel(i):
+            xw, fw, ext_index, x0 = paths[i]
             ext = np.ascontiguousarray(seen[i][ext_index])
-            w = passage_wear(case.contact, case.vehicle.wheel_radius, ext, x0,
-                             dx, xw, fw, traction=condition.traction, periodic=False)
+            return passage_wear(case.contact, case.vehicle.wheel_radius, ext, x0, dx, xw, fw,
+                                traction=condition.traction, periodic=False)
+
+        # the wheels' kernels are independent and release the GIL: on up to two threads
+        # (one with NUMBA_NUM_THREADS=1); the sum below keeps the wheel order, so the
+        # result does not depend on the thread count
+        pool = _wear_pool()
+        wears = list(pool.map(wheel, range(nw))) if pool else [wheel(i) for i in range(nw)]
+        for i, (xw, fw, ext_index, x0) in enumerate(paths):
+            w = wears[i]
             folded = np.bincount(ext_index, weights=w.wear, minlength=n)
             total += folded
             peak[i], mean_f[i], mean_w[i] = fw.max(), fw.mean(), folded.mean()

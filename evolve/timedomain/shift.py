@@ -26,9 +26,9 @@ the ends.
 
 In the complex modal coordinates the time loop carries (``eta~ = w eta``, the state
 ``y = (q, q') = Re sum_m psi_m eta~_m`` with ``psi_m = (phi_m, lambda_m phi_m)``), the
-shifted state is ``z' = S z`` with ``z = (Re eta~, Im eta~ of the complex modes)``
-(:func:`window_shift`): ``y = R z`` is a square real system (``2 n_dof`` unknowns), so the
-shift is ``S = R^-1 diag(T, T) R`` with ``T`` the map of the degrees of freedom above.
+shifted state is ``z' = R^-1 diag(T, T) R z`` with ``z = (Re eta~, Im eta~ of the complex
+modes)`` (:class:`WindowShift`): ``y = R z`` is a square real system (``2 n_dof``
+unknowns) and ``T`` the map of the degrees of freedom above.
 """
 
 from __future__ import annotations
@@ -110,47 +110,63 @@ def _state_matrix(model) -> tuple[np.ndarray, np.ndarray]:
     return np.hstack([psi.real, -psi.imag[:, pairs]]), pairs
 
 
-def window_shift(model, n_spans: int) -> np.ndarray:
-    """``S``: the weighted modal state of the window moved forward by *n_spans* spans is
-    ``z' = S z`` with ``z = (Re eta~, Im eta~ of the complex modes)`` (module docstring):
-    ``S = R^-1 diag(T, T) R`` with ``R`` the real state of the modal coordinates and ``T``
-    :func:`dof_shift_matrix`; exactly the identity for ``n_spans = 0``. Cached on the model."""
-    import scipy.linalg as sl
+class WindowShift:
+    """The state map of the window moved forward by *n_spans* spans (module docstring).
 
+    ``z' = R^-1 diag(T, T) R z`` for the weighted modal coordinates ``z = (Re eta~, Im eta~
+    of the complex modes)``, ``R`` the real state of the modal coordinates (square,
+    ``2 n_dof``) and ``T`` :func:`dof_shift_matrix`. ``R`` is factorised once (LU); each
+    shift is two matrix-vector products and a triangular solve, its residual checked.
+    """
+
+    def __init__(self, model, n_spans: int):
+        import scipy.linalg as sl
+
+        self.n_spans = int(n_spans)
+        self.T = dof_shift_matrix(model, n_spans)
+        self.R, self.pairs = _state_matrix(model)
+        with warnings.catch_warnings():
+            # R is ill-conditioned (nearly parallel eigenvectors of the heavily damped,
+            # nearly critical sleeper-ballast modes); what matters is that each shifted
+            # state is mapped back exactly, checked on its residual in apply()
+            warnings.simplefilter("ignore", sl.LinAlgWarning)
+            self.lu = sl.lu_factor(self.R, check_finite=False)
+        self.n_modes = model.n_modes
+        self.n_dof = model.n_dof
+
+    def apply(self, eta_re: np.ndarray, eta_im: np.ndarray) -> None:
+        """Replace the weighted modal state ``eta_re + i eta_im`` in place by its shift."""
+        import scipy.linalg as sl
+
+        z = np.concatenate([eta_re, eta_im[self.pairs]])
+        y = self.R @ z
+        n = self.n_dof
+        y = np.concatenate([self.T @ y[:n], self.T @ y[n:]])
+        new = sl.lu_solve(self.lu, y, check_finite=False)
+        err = np.abs(self.R @ new - y).max() / max(np.abs(y).max(), 1e-300)
+        if not err < SHIFT_RESIDUAL:
+            from .checks import NumericsError
+            raise NumericsError(f"timedomain: the window shift of the track model is "
+                                f"inaccurate (residual {err:.2g}); change "
+                                "timedomain.cutoff_frequency or timedomain.model_length")
+        nm = self.n_modes
+        eta_re[:] = new[:nm]
+        eta_im[:] = 0.0
+        eta_im[self.pairs] = new[nm:]
+
+
+def window_shift(model, n_spans: int) -> WindowShift:
+    """The :class:`WindowShift` of *model* by *n_spans* spans, cached on the model."""
     key = ("shift", int(n_spans))
     got = model._cache.get(key)
-    if got is not None:
-        return got
-    T = dof_shift_matrix(model, n_spans)
-    R, _ = _state_matrix(model)
-    n = model.n_dof
-    TR = np.vstack([T @ R[:n], T @ R[n:]])
-    with warnings.catch_warnings():
-        # R is ill-conditioned (nearly parallel eigenvectors of the heavily damped, nearly
-        # critical sleeper-ballast modes); what matters is that S maps the states back
-        # exactly, checked here on the residual
-        warnings.simplefilter("ignore", sl.LinAlgWarning)
-        S = sl.solve(R, TR, check_finite=False)
-    err = np.abs(R @ S - TR).max() / np.abs(TR).max()
-    if not err < SHIFT_RESIDUAL:
-        from .checks import NumericsError
-        raise NumericsError(f"timedomain: the window shift of the track model is inaccurate "
-                            f"(residual {err:.2g}); change timedomain.cutoff_frequency or "
-                            "timedomain.model_length")
-    shifts = [k for k in model._cache if k[0] == "shift"]
-    if len(shifts) >= 4:
-        model._cache.pop(shifts[0])
-    model._cache[key] = S
-    return S
+    if got is None:
+        shifts = [k for k in model._cache if k[0] == "shift"]
+        if len(shifts) >= 4:
+            model._cache.pop(shifts[0])
+        got = model._cache[key] = WindowShift(model, n_spans)
+    return got
 
 
-def apply_shift(model, S: np.ndarray, eta_re: np.ndarray, eta_im: np.ndarray) -> None:
-    """Replace the weighted modal state ``eta_re + i eta_im`` of the time loop in place by
-    its shift ``S`` (:func:`window_shift`)."""
-    pairs = np.flatnonzero(model.weights > 1.5)
-    z = np.concatenate([eta_re, eta_im[pairs]])
-    new = S @ z
-    nm = eta_re.size
-    eta_re[:] = new[:nm]
-    eta_im[:] = 0.0
-    eta_im[pairs] = new[nm:]
+def apply_shift(model, shift: WindowShift, eta_re: np.ndarray, eta_im: np.ndarray) -> None:
+    """``shift.apply(eta_re, eta_im)`` (the state of *model*'s time loop, in place)."""
+    shift.apply(eta_re, eta_im)

@@ -813,7 +813,7 @@ def run_in_steps(force_max, dx, dl, e_prime, half_width, wheel_radius, window_fa
     return int(math.ceil(RUN_IN * half / window_factor / dl)) + 1
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)   # wheels' passages run in parallel threads
 def deposit_passage(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime,
                     half_width, wheel_radius, wear_factor, window_factor, out, counts):
     """Add the wear depth of one wheel passage to ``out`` (half-space contact).

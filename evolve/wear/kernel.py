@@ -285,7 +285,7 @@ def _step_wear(xw, force, dforce, kappa, dkappa, kr_lead, kr_trail, dl, traction
         counts[COUNT_SLIP_REVERSAL] += 1
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)   # wheels' passages run in parallel threads
 def deposit_passage(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime,
                     half_width, wheel_radius, wear_factor, slip_code, transient_code,
                     out, counts):
