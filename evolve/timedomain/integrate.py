@@ -110,6 +110,99 @@ def _solve_contact(d, A, chz, F, delta, nw, newton_fail):
     return MAX_CONTACT_SWEEPS
 
 
+#: modes per block of the fused pass: a block's shapes and G1-weighted shapes and the 16
+#: grid rows it reads (4 wheels) stay in L1 (8 + 8 + 32 KB at 128 modes)
+BLOCK = 128
+
+
+@nb.njit(cache=True, fastmath=True)
+def _modal_pass(propagate, shapes, E_re, E_im, G1_re, G1_im, H_re, H_im, grid_re, grid_im,
+                rows, wts, fnew, eta_re, eta_im, ph_re, ph_im, ps_re, ps_im, g_re, g_im,
+                upred, G):
+    """One pass over the modes in blocks of :data:`BLOCK`.
+
+    *propagate*: ``eta <- E eta + H g``, ``g = sum_i ph_i fnew_i`` with the shapes *ph* of
+    the current step. *shapes*: then the shapes of the next step (wheel i: grid rows
+    ``rows[i] .. rows[i] + 3`` with weights ``wts[i]``) overwrite *ph*, and the next step's
+    ``upred_i = Re sum_m ph_im eta_m`` and lower triangle ``G_ij = Re sum_m ph_im G1_m ph_jm``
+    (``j <= i``) are accumulated (both zeroed first). Fusing the halves of consecutive
+    steps reads the modal vectors and shapes once per step instead of twice, and keeps a
+    block's intermediates in L1. *ps*, *g* are scratch of ``nm`` modes.
+
+    Mode indices are unsigned: with a signed index from ``range(m0, m1)`` numba keeps the
+    negative-index wraparound in the loop, which stops LLVM from vectorising it.
+    """
+    nm = E_re.size
+    nw = rows.size
+    if shapes:
+        for i in range(nw):
+            upred[i] = 0.0
+            for jj in range(nw):
+                G[i, jj] = 0.0
+    for m0 in range(0, nm, BLOCK):
+        m1 = min(m0 + BLOCK, nm)
+        if propagate:
+            for mm in range(m0, m1):
+                m = nb.uint64(mm)
+                g_re[m] = 0.0
+                g_im[m] = 0.0
+            for i in range(nw):
+                f = fnew[i]
+                for mm in range(m0, m1):
+                    m = nb.uint64(mm)
+                    g_re[m] += ph_re[i, m] * f
+                    g_im[m] += ph_im[i, m] * f
+            for mm in range(m0, m1):
+                m = nb.uint64(mm)
+                er = eta_re[m]
+                ei = eta_im[m]
+                gr = g_re[m]
+                gi = g_im[m]
+                eta_re[m] = E_re[m] * er - E_im[m] * ei + H_re[m] * gr - H_im[m] * gi
+                eta_im[m] = E_re[m] * ei + E_im[m] * er + H_re[m] * gi + H_im[m] * gr
+        if shapes:
+            for i in range(nw):
+                j = rows[i]
+                w0 = wts[i, 0]
+                w1 = wts[i, 1]
+                w2 = wts[i, 2]
+                w3 = wts[i, 3]
+                acc = 0.0
+                for mm in range(m0, m1):
+                    m = nb.uint64(mm)
+                    pr = (w0 * grid_re[j, m] + w1 * grid_re[j + 1, m]
+                          + w2 * grid_re[j + 2, m] + w3 * grid_re[j + 3, m])
+                    pi = (w0 * grid_im[j, m] + w1 * grid_im[j + 1, m]
+                          + w2 * grid_im[j + 2, m] + w3 * grid_im[j + 3, m])
+                    ph_re[i, m] = pr
+                    ph_im[i, m] = pi
+                    acc += pr * eta_re[m] - pi * eta_im[m]
+                    ps_re[i, m] = G1_re[m] * pr - G1_im[m] * pi
+                    ps_im[i, m] = G1_re[m] * pi + G1_im[m] * pr
+                upred[i] += acc
+                for jj in range(i + 1):
+                    acc = 0.0
+                    for mm in range(m0, m1):
+                        m = nb.uint64(mm)
+                        acc += ph_re[jj, m] * ps_re[i, m] - ph_im[jj, m] * ps_im[i, m]
+                    G[i, jj] += acc
+
+
+@nb.njit(cache=True, fastmath=True)
+def _step_rows(wheel_x0, x_shift, grid_x0, grid_h, ng, grid_res, rows, wts, res):
+    """Grid rows, interpolation weights and residual flexibility of the wheels at
+    ``wheel_x0 + x_shift`` (m)."""
+    for i in range(wheel_x0.size):
+        j, w0, w1, w2, w3 = _lagrange4(wheel_x0[i] + x_shift, grid_x0, grid_h, ng)
+        rows[i] = j
+        wts[i, 0] = w0
+        wts[i, 1] = w1
+        wts[i, 2] = w2
+        wts[i, 3] = w3
+        res[i] = (w0 * grid_res[j] + w1 * grid_res[j + 1] + w2 * grid_res[j + 2]
+                  + w3 * grid_res[j + 3])
+
+
 @nb.njit(cache=True, fastmath=True)
 def run(E_re, E_im, G1_re, G1_im, H_re, H_im,
         grid_re, grid_im, grid_res, grid_x0, grid_h,
@@ -129,6 +222,11 @@ def run(E_re, E_im, G1_re, G1_im, H_re, H_im,
     rail displacement at the contact (m), compression (m); ``loss_steps[i]`` counts steps
     with ``F_i = 0``, ``newton_fail[i]`` the non-converged Newton solves of wheel i.
     Returns the largest number of Gauss-Seidel sweeps of the contact solve.
+
+    One pass over the modes per step (:func:`_modal_pass`): it propagates the state with
+    the step's new forces and, in the same pass, interpolates the next step's shapes and
+    accumulates its predicted rail displacement and flexibility. The first step's come
+    from a pass before the loop; after the last step the pass only propagates.
     """
     nm = E_re.size
     nw = wheel_x0.size
@@ -137,69 +235,47 @@ def run(E_re, E_im, G1_re, G1_im, H_re, H_im,
     ph_im = np.zeros((nw, nm))
     ps_re = np.zeros((nw, nm))
     ps_im = np.zeros((nw, nm))
+    g_re = np.zeros(nm)
+    g_im = np.zeros(nm)
+    rows = np.zeros(nw, dtype=np.int64)
+    wts = np.zeros((nw, 4))
+    G = np.zeros((nw, nw))
     A = np.zeros((nw, nw))
     d = np.zeros(nw)
     upred = np.zeros(nw)
     delta = np.zeros(nw)
     fnew = np.zeros(nw)
     res = np.zeros(nw)
+    a_w = np.zeros(nw)
     max_sweeps = 0
     for i in range(nw):
         delta[i] = max(out_delta[i, 0], 0.0)
+        a_w[i] = dt * dt / (6.0 * mass[i])
+    if n_steps < 1:
+        return max_sweeps
+    _step_rows(wheel_x0, speed * dt, grid_x0, grid_h, ng, grid_res, rows, wts, res)
+    _modal_pass(False, True, E_re, E_im, G1_re, G1_im, H_re, H_im, grid_re, grid_im,
+                rows, wts, fnew, eta_re, eta_im, ph_re, ph_im, ps_re, ps_im, g_re, g_im,
+                upred, G)
 
     for k in range(n_steps):
-        t1 = (k + 1) * dt
-        # pass 1, per wheel: shapes at the new position, predicted rail displacement,
-        # one-step flexibility G (loops over modes innermost so that they vectorise)
-        for i in range(nw):
-            j, w0, w1, w2, w3 = _lagrange4(wheel_x0[i] + speed * t1, grid_x0, grid_h, ng)
-            res[i] = (w0 * grid_res[j] + w1 * grid_res[j + 1] + w2 * grid_res[j + 2]
-                      + w3 * grid_res[j + 3])
-            acc = 0.0
-            for m in range(nm):
-                pr = (w0 * grid_re[j, m] + w1 * grid_re[j + 1, m]
-                      + w2 * grid_re[j + 2, m] + w3 * grid_re[j + 3, m])
-                pi = (w0 * grid_im[j, m] + w1 * grid_im[j + 1, m]
-                      + w2 * grid_im[j + 2, m] + w3 * grid_im[j + 3, m])
-                ph_re[i, m] = pr
-                ph_im[i, m] = pi
-                acc += pr * eta_re[m] - pi * eta_im[m]
-                ps_re[i, m] = G1_re[m] * pr - G1_im[m] * pi
-                ps_im[i, m] = G1_re[m] * pi + G1_im[m] * pr
-            upred[i] = acc
-            for jj in range(i + 1):
-                acc = 0.0
-                for m in range(nm):
-                    acc += ph_re[jj, m] * ps_re[i, m] - ph_im[jj, m] * ps_im[i, m]
-                A[i, jj] = acc
+        # contact at step k + 1: A = G + diag(residual + dt^2/(6m)), G from the pass
         for i in range(nw):
             for jj in range(i):
-                A[jj, i] = A[i, jj]
-            A[i, i] += res[i]
-            a_w = dt * dt / (6.0 * mass[i])
-            uw_pred = u_w[i] + dt * v_w[i] + dt * dt * (3.0 * load[i] - 2.0 * force[i]) / (6.0 * mass[i])
+                A[i, jj] = G[i, jj]
+                A[jj, i] = G[i, jj]
+            A[i, i] = G[i, i] + res[i] + a_w[i]
+            uw_pred = u_w[i] + dt * v_w[i] + a_w[i] * (3.0 * load[i] - 2.0 * force[i])
             d[i] = uw_pred - upred[i] - rough[i, k + 1]
-            A[i, i] += a_w
             fnew[i] = force[i]
         sw = _solve_contact(d, A, chz, fnew, delta, nw, newton_fail)
         if sw > max_sweeps:
             max_sweeps = sw
-        # pass 2: generalised force of the new forces; propagate the predictor one step
-        for m in range(nm):
-            gr = 0.0
-            gi = 0.0
-            for i in range(nw):
-                gr += ph_re[i, m] * fnew[i]
-                gi += ph_im[i, m] * fnew[i]
-            er = eta_re[m]
-            ei = eta_im[m]
-            eta_re[m] = E_re[m] * er - E_im[m] * ei + H_re[m] * gr - H_im[m] * gi
-            eta_im[m] = E_re[m] * ei + E_im[m] * er + H_re[m] * gi + H_im[m] * gr
         for i in range(nw):
-            ur = upred[i]
+            ur = upred[i] + res[i] * fnew[i]
             for jj in range(nw):
-                ur += (A[i, jj] - (dt * dt / (6.0 * mass[i]) if jj == i else 0.0)) * fnew[jj]
-            u_w[i] += dt * v_w[i] + dt * dt * (3.0 * load[i] - 2.0 * force[i] - fnew[i]) / (6.0 * mass[i])
+                ur += (G[i, jj] if jj <= i else G[jj, i]) * fnew[jj]
+            u_w[i] += dt * v_w[i] + a_w[i] * (3.0 * load[i] - 2.0 * force[i] - fnew[i])
             v_w[i] += dt * (2.0 * load[i] - force[i] - fnew[i]) / (2.0 * mass[i])
             force[i] = fnew[i]
             out_force[i, k + 1] = fnew[i]
@@ -208,4 +284,12 @@ def run(E_re, E_im, G1_re, G1_im, H_re, H_im,
             out_delta[i, k + 1] = u_w[i] - ur - rough[i, k + 1]
             if fnew[i] <= 0.0:
                 loss_steps[i] += 1
+        # the new forces into the modal state, fused with step k + 2's shapes
+        more = k + 1 < n_steps
+        if more:
+            _step_rows(wheel_x0, speed * ((k + 2) * dt), grid_x0, grid_h, ng, grid_res,
+                       rows, wts, res)
+        _modal_pass(True, more, E_re, E_im, G1_re, G1_im, H_re, H_im, grid_re, grid_im,
+                    rows, wts, fnew, eta_re, eta_im, ph_re, ph_im, ps_re, ps_im, g_re, g_im,
+                    upred, G)
     return max_sweeps
