@@ -189,6 +189,125 @@ def _modal_pass(propagate, shapes, E_re, E_im, G1_re, G1_im, H_re, H_im, grid_re
 
 
 @nb.njit(cache=True, fastmath=True)
+def _modal_pass4(propagate, E_re, E_im, G1_re, G1_im, H_re, H_im, grid_re, grid_im, rows,
+                 wts, rows_g, cof_g, eta_re, eta_im, upred, G):
+    """:func:`_modal_pass` for up to 4 wheels, in one loop over the modes.
+
+    Wheels padded to 4 (*rows*, *wts*, *rows_g*, *cof_g*, *upred*, *G* sized 4; a padded
+    wheel has weights 0, so its terms are 0). *propagate*: ``g = sum_i sum_q cof_g[i, q]
+    grid[rows_g[i] + q]``, with ``cof_g[i, q] = F_i w_iq`` the forces times the current
+    step's weights, i.e. the current shapes are interpolated again rather than stored and
+    reloaded: with stores of shapes in the loop LLVM cannot vectorise it (it cannot tell
+    the rows of one 2-D array apart), and the second read of a row mostly hits the lines
+    just read for the next step. With the wheel count fixed, one loop holds all a mode
+    contributes (4 shapes, the 10 flexibility pairs and 4 displacements accumulate in
+    registers); the only stores are the state's.
+    """
+    nm = E_re.size
+    j0 = rows[0]
+    j1 = rows[1]
+    j2 = rows[2]
+    j3 = rows[3]
+    a0, a1, a2, a3 = wts[0, 0], wts[0, 1], wts[0, 2], wts[0, 3]
+    b0, b1, b2, b3 = wts[1, 0], wts[1, 1], wts[1, 2], wts[1, 3]
+    c0, c1, c2, c3 = wts[2, 0], wts[2, 1], wts[2, 2], wts[2, 3]
+    d0, d1, d2, d3 = wts[3, 0], wts[3, 1], wts[3, 2], wts[3, 3]
+    k0 = rows_g[0]
+    k1 = rows_g[1]
+    k2 = rows_g[2]
+    k3 = rows_g[3]
+    e0, e1, e2, e3 = cof_g[0, 0], cof_g[0, 1], cof_g[0, 2], cof_g[0, 3]
+    f0, f1, f2, f3 = cof_g[1, 0], cof_g[1, 1], cof_g[1, 2], cof_g[1, 3]
+    g0, g1, g2, g3 = cof_g[2, 0], cof_g[2, 1], cof_g[2, 2], cof_g[2, 3]
+    h0, h1, h2, h3 = cof_g[3, 0], cof_g[3, 1], cof_g[3, 2], cof_g[3, 3]
+    u0 = 0.0
+    u1 = 0.0
+    u2 = 0.0
+    u3 = 0.0
+    q00 = 0.0
+    q10 = 0.0
+    q11 = 0.0
+    q20 = 0.0
+    q21 = 0.0
+    q22 = 0.0
+    q30 = 0.0
+    q31 = 0.0
+    q32 = 0.0
+    q33 = 0.0
+    for m0 in range(0, nm, BLOCK):
+        m1 = min(m0 + BLOCK, nm)
+        if propagate:
+            for mm in range(m0, m1):
+                m = nb.uint64(mm)
+                er = eta_re[m]
+                ei = eta_im[m]
+                gr = (e0 * grid_re[k0, m] + e1 * grid_re[k0 + 1, m] + e2 * grid_re[k0 + 2, m]
+                      + e3 * grid_re[k0 + 3, m] + f0 * grid_re[k1, m] + f1 * grid_re[k1 + 1, m]
+                      + f2 * grid_re[k1 + 2, m] + f3 * grid_re[k1 + 3, m] + g0 * grid_re[k2, m]
+                      + g1 * grid_re[k2 + 1, m] + g2 * grid_re[k2 + 2, m]
+                      + g3 * grid_re[k2 + 3, m] + h0 * grid_re[k3, m] + h1 * grid_re[k3 + 1, m]
+                      + h2 * grid_re[k3 + 2, m] + h3 * grid_re[k3 + 3, m])
+                gi = (e0 * grid_im[k0, m] + e1 * grid_im[k0 + 1, m] + e2 * grid_im[k0 + 2, m]
+                      + e3 * grid_im[k0 + 3, m] + f0 * grid_im[k1, m] + f1 * grid_im[k1 + 1, m]
+                      + f2 * grid_im[k1 + 2, m] + f3 * grid_im[k1 + 3, m] + g0 * grid_im[k2, m]
+                      + g1 * grid_im[k2 + 1, m] + g2 * grid_im[k2 + 2, m]
+                      + g3 * grid_im[k2 + 3, m] + h0 * grid_im[k3, m] + h1 * grid_im[k3 + 1, m]
+                      + h2 * grid_im[k3 + 2, m] + h3 * grid_im[k3 + 3, m])
+                eta_re[m] = E_re[m] * er - E_im[m] * ei + H_re[m] * gr - H_im[m] * gi
+                eta_im[m] = E_re[m] * ei + E_im[m] * er + H_re[m] * gi + H_im[m] * gr
+        for mm in range(m0, m1):
+            m = nb.uint64(mm)
+            er = eta_re[m]
+            ei = eta_im[m]
+            p0r = a0 * grid_re[j0, m] + a1 * grid_re[j0 + 1, m] + a2 * grid_re[j0 + 2, m] + a3 * grid_re[j0 + 3, m]
+            p0i = a0 * grid_im[j0, m] + a1 * grid_im[j0 + 1, m] + a2 * grid_im[j0 + 2, m] + a3 * grid_im[j0 + 3, m]
+            p1r = b0 * grid_re[j1, m] + b1 * grid_re[j1 + 1, m] + b2 * grid_re[j1 + 2, m] + b3 * grid_re[j1 + 3, m]
+            p1i = b0 * grid_im[j1, m] + b1 * grid_im[j1 + 1, m] + b2 * grid_im[j1 + 2, m] + b3 * grid_im[j1 + 3, m]
+            p2r = c0 * grid_re[j2, m] + c1 * grid_re[j2 + 1, m] + c2 * grid_re[j2 + 2, m] + c3 * grid_re[j2 + 3, m]
+            p2i = c0 * grid_im[j2, m] + c1 * grid_im[j2 + 1, m] + c2 * grid_im[j2 + 2, m] + c3 * grid_im[j2 + 3, m]
+            p3r = d0 * grid_re[j3, m] + d1 * grid_re[j3 + 1, m] + d2 * grid_re[j3 + 2, m] + d3 * grid_re[j3 + 3, m]
+            p3i = d0 * grid_im[j3, m] + d1 * grid_im[j3 + 1, m] + d2 * grid_im[j3 + 2, m] + d3 * grid_im[j3 + 3, m]
+            u0 += p0r * er - p0i * ei
+            u1 += p1r * er - p1i * ei
+            u2 += p2r * er - p2i * ei
+            u3 += p3r * er - p3i * ei
+            gr = G1_re[m]
+            gi = G1_im[m]
+            s0r = gr * p0r - gi * p0i
+            s0i = gr * p0i + gi * p0r
+            s1r = gr * p1r - gi * p1i
+            s1i = gr * p1i + gi * p1r
+            s2r = gr * p2r - gi * p2i
+            s2i = gr * p2i + gi * p2r
+            s3r = gr * p3r - gi * p3i
+            s3i = gr * p3i + gi * p3r
+            q00 += p0r * s0r - p0i * s0i
+            q10 += p0r * s1r - p0i * s1i
+            q11 += p1r * s1r - p1i * s1i
+            q20 += p0r * s2r - p0i * s2i
+            q21 += p1r * s2r - p1i * s2i
+            q22 += p2r * s2r - p2i * s2i
+            q30 += p0r * s3r - p0i * s3i
+            q31 += p1r * s3r - p1i * s3i
+            q32 += p2r * s3r - p2i * s3i
+            q33 += p3r * s3r - p3i * s3i
+    upred[0] = u0
+    upred[1] = u1
+    upred[2] = u2
+    upred[3] = u3
+    G[0, 0] = q00
+    G[1, 0] = q10
+    G[1, 1] = q11
+    G[2, 0] = q20
+    G[2, 1] = q21
+    G[2, 2] = q22
+    G[3, 0] = q30
+    G[3, 1] = q31
+    G[3, 2] = q32
+    G[3, 3] = q33
+
+
+@nb.njit(cache=True, fastmath=True)
 def _step_rows(wheel_x0, x_shift, grid_x0, grid_h, ng, grid_res, rows, wts, res):
     """Grid rows, interpolation weights and residual flexibility of the wheels at
     ``wheel_x0 + x_shift`` (m)."""
@@ -231,20 +350,24 @@ def run(E_re, E_im, G1_re, G1_im, H_re, H_im,
     nm = E_re.size
     nw = wheel_x0.size
     ng = grid_re.shape[0]
-    ph_re = np.zeros((nw, nm))
-    ph_im = np.zeros((nw, nm))
-    ps_re = np.zeros((nw, nm))
-    ps_im = np.zeros((nw, nm))
+    # up to 4 wheels: padded to 4 for _modal_pass4 (padded entries stay 0)
+    nwp = 4 if nw <= 4 else nw
+    ph_re = np.zeros((nwp, nm))
+    ph_im = np.zeros((nwp, nm))
+    ps_re = np.zeros((nwp, nm))
+    ps_im = np.zeros((nwp, nm))
     g_re = np.zeros(nm)
     g_im = np.zeros(nm)
-    rows = np.zeros(nw, dtype=np.int64)
-    wts = np.zeros((nw, 4))
-    G = np.zeros((nw, nw))
+    rows = np.zeros(nwp, dtype=np.int64)
+    wts = np.zeros((nwp, 4))
+    rows_g = np.zeros(nwp, dtype=np.int64)
+    cof_g = np.zeros((nwp, 4))
+    G = np.zeros((nwp, nwp))
+    upred = np.zeros(nwp)
+    fnew = np.zeros(nwp)
     A = np.zeros((nw, nw))
     d = np.zeros(nw)
-    upred = np.zeros(nw)
     delta = np.zeros(nw)
-    fnew = np.zeros(nw)
     res = np.zeros(nw)
     a_w = np.zeros(nw)
     max_sweeps = 0
@@ -254,9 +377,13 @@ def run(E_re, E_im, G1_re, G1_im, H_re, H_im,
     if n_steps < 1:
         return max_sweeps
     _step_rows(wheel_x0, speed * dt, grid_x0, grid_h, ng, grid_res, rows, wts, res)
-    _modal_pass(False, True, E_re, E_im, G1_re, G1_im, H_re, H_im, grid_re, grid_im,
-                rows, wts, fnew, eta_re, eta_im, ph_re, ph_im, ps_re, ps_im, g_re, g_im,
-                upred, G)
+    if nwp == 4:
+        _modal_pass4(False, E_re, E_im, G1_re, G1_im, H_re, H_im, grid_re, grid_im, rows,
+                     wts, rows_g, cof_g, eta_re, eta_im, upred, G)
+    else:
+        _modal_pass(False, True, E_re, E_im, G1_re, G1_im, H_re, H_im, grid_re, grid_im,
+                    rows, wts, fnew, eta_re, eta_im, ph_re, ph_im, ps_re, ps_im, g_re,
+                    g_im, upred, G)
 
     for k in range(n_steps):
         # contact at step k + 1: A = G + diag(residual + dt^2/(6m)), G from the pass
@@ -285,11 +412,25 @@ def run(E_re, E_im, G1_re, G1_im, H_re, H_im,
             if fnew[i] <= 0.0:
                 loss_steps[i] += 1
         # the new forces into the modal state, fused with step k + 2's shapes
-        more = k + 1 < n_steps
-        if more:
+        if nwp == 4:
+            # the shapes of step k + 1 enter g again through their rows and weights; after
+            # the last step the next shapes are computed and not used
+            for i in range(nwp):
+                rows_g[i] = rows[i]
+                for q in range(4):
+                    cof_g[i, q] = fnew[i] * wts[i, q]
             _step_rows(wheel_x0, speed * ((k + 2) * dt), grid_x0, grid_h, ng, grid_res,
                        rows, wts, res)
-        _modal_pass(True, more, E_re, E_im, G1_re, G1_im, H_re, H_im, grid_re, grid_im,
-                    rows, wts, fnew, eta_re, eta_im, ph_re, ph_im, ps_re, ps_im, g_re, g_im,
-                    upred, G)
+            _modal_pass4(True, E_re, E_im, G1_re, G1_im, H_re, H_im, grid_re, grid_im,
+                         rows, wts, rows_g, cof_g, eta_re, eta_im, upred, G)
+        elif k + 1 < n_steps:
+            _step_rows(wheel_x0, speed * ((k + 2) * dt), grid_x0, grid_h, ng, grid_res,
+                       rows, wts, res)
+            _modal_pass(True, True, E_re, E_im, G1_re, G1_im, H_re, H_im, grid_re,
+                        grid_im, rows, wts, fnew, eta_re, eta_im, ph_re, ph_im, ps_re,
+                        ps_im, g_re, g_im, upred, G)
+        else:
+            _modal_pass(True, False, E_re, E_im, G1_re, G1_im, H_re, H_im, grid_re, grid_im,
+                        rows, wts, fnew, eta_re, eta_im, ph_re, ph_im, ps_re, ps_im, g_re,
+                        g_im, upred, G)
     return max_sweeps
