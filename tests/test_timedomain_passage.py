@@ -200,3 +200,50 @@ def test_refuses_wheels_near_model_ends(soft):
         simulate_passage(case, None, x_start=0.0, x_end=40.0, model=model)
     with pytest.raises(InputError, match="x_end"):
         simulate_passage(case, None, x_start=1.0, x_end=0.5, model=model)
+
+
+def test_four_wheel_modal_pass_equals_general_pass():
+    """The up-to-4-wheel pass (current shapes interpolated again for the generalised force)
+    and the general pass (current shapes stored) give one state, rail displacements and
+    flexibilities to round-off: 3 wheels padded to 4, rows that change and rows that stay,
+    a mode count that is not a multiple of the block."""
+    from evolve.timedomain import integrate
+
+    rng = np.random.default_rng(3)
+    nm, ng = integrate.BLOCK * 2 + 44, 40
+    vec = [rng.normal(size=nm) for _ in range(6)]          # E, G1, H (re, im)
+    grid_re, grid_im = rng.normal(size=(ng, nm)), rng.normal(size=(ng, nm))
+    eta0_re, eta0_im = rng.normal(size=nm), rng.normal(size=nm)
+    rows_cur = np.array([5, 12, 30, 0])
+    rows_next = np.array([6, 12, 29, 0])
+    w_cur, w_next = np.zeros((4, 4)), np.zeros((4, 4))
+    w_cur[:3], w_next[:3] = rng.normal(size=(3, 4)), rng.normal(size=(3, 4))
+    force = np.array([1.0, 0.9, 1.1, 0.0])
+
+    # general pass: the current shapes stored by a shapes-only pass, then the step
+    ph = [np.zeros((4, nm)) for _ in range(4)]
+    g = [np.zeros(nm), np.zeros(nm)]
+    eta_a = [eta0_re.copy(), eta0_im.copy()]
+    up_a, G_a = np.zeros(4), np.zeros((4, 4))
+    integrate._modal_pass(False, True, *vec, grid_re, grid_im, rows_cur, w_cur, force, *eta_a,
+                          *ph, *g, up_a, G_a)
+    integrate._modal_pass(True, True, *vec, grid_re, grid_im, rows_next, w_next, force,
+                          *eta_a, *ph, *g, up_a, G_a)
+    eta_b = [eta0_re.copy(), eta0_im.copy()]
+    up_b, G_b = np.zeros(4), np.zeros((4, 4))
+    integrate._modal_pass4(True, *vec, grid_re, grid_im, rows_next, w_next, rows_cur,
+                           force[:, None] * w_cur, *eta_b, up_b, G_b)
+    for a, b in zip(eta_a, eta_b):
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-12 * np.abs(a).max())
+    np.testing.assert_allclose(up_b, up_a, rtol=0, atol=1e-12 * np.abs(up_a).max())
+    low = np.tril_indices(4)
+    np.testing.assert_allclose(G_b[low], G_a[low], rtol=0, atol=1e-12 * np.abs(G_a).max())
+    assert np.all(up_b[3:] == 0) and np.all(G_b[3] == 0)     # the padded wheel
+
+
+def test_six_wheels_static_start_stays_static(soft):
+    """More than 4 wheels take the general modal pass."""
+    case, model = soft
+    X = 0.3 + np.array([0.0, 3.28, 9.98, 13.26, 16.54, 19.82])
+    res = simulate_fixed(case, X, None, n_steps=300, model=model)
+    np.testing.assert_allclose(res.force, 1e5, rtol=2e-6)

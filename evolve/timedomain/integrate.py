@@ -21,9 +21,17 @@ neglected; :mod:`.checks` verifies it is small.
 
 Mode shapes come from :class:`.model.ModalGrid` by 4-point (cubic Lagrange) interpolation.
 
+Per step, one pass over the modes (:func:`_modal_pass4` for up to 4 wheels,
+:func:`_modal_pass` for more): it propagates the modal state with the step's new forces
+and, in the same pass, interpolates the next step's shapes and accumulates that step's
+predicted rail displacements and one-step flexibilities ``G_ij`` (each wheel pair once),
+so that the 4 table rows per wheel and the modal vectors are read once per step. Against
+the floor of this work on one core (counted flops and bytes, measured FMA rate and table
+bandwidth, and a micro-kernel streaming the same arrays): ``tools/bench_modal_floor.py``.
+
 ``fastmath=True`` (the interpolation and the time loop, not the contact solve): it lets
-LLVM reassociate the sums over modes, which then vectorise (the inner loops of pass 1 and
-2 are such sums over hundreds of modes); the results differ from strict IEEE order by
+LLVM reassociate the sums over modes, which then vectorise (the loops of the modal pass
+are such sums over hundreds of modes); the results differ from strict IEEE order by
 round-off only, and are still bit-identical between runs on one machine, which the
 resume guarantee needs. Its other assumptions (no NaN or infinity) are safe here because
 the caller checks every output for finiteness after the loop (a non-finite value is a
@@ -110,8 +118,8 @@ def _solve_contact(d, A, chz, F, delta, nw, newton_fail):
     return MAX_CONTACT_SWEEPS
 
 
-#: modes per block of the fused pass: a block's shapes and G1-weighted shapes and the 16
-#: grid rows it reads (4 wheels) stay in L1 (8 + 8 + 32 KB at 128 modes)
+#: modes per block of the modal pass: the table rows a block reads are still in L1 when
+#: the block's second loop reads them again (4 wheels: 16 rows, 32 kB at 128 modes)
 BLOCK = 128
 
 
@@ -191,17 +199,19 @@ def _modal_pass(propagate, shapes, E_re, E_im, G1_re, G1_im, H_re, H_im, grid_re
 @nb.njit(cache=True, fastmath=True)
 def _modal_pass4(propagate, E_re, E_im, G1_re, G1_im, H_re, H_im, grid_re, grid_im, rows,
                  wts, rows_g, cof_g, eta_re, eta_im, upred, G):
-    """:func:`_modal_pass` for up to 4 wheels, in one loop over the modes.
+    """:func:`_modal_pass` with shapes, for up to 4 wheels.
 
     Wheels padded to 4 (*rows*, *wts*, *rows_g*, *cof_g*, *upred*, *G* sized 4; a padded
-    wheel has weights 0, so its terms are 0). *propagate*: ``g = sum_i sum_q cof_g[i, q]
-    grid[rows_g[i] + q]``, with ``cof_g[i, q] = F_i w_iq`` the forces times the current
-    step's weights, i.e. the current shapes are interpolated again rather than stored and
-    reloaded: with stores of shapes in the loop LLVM cannot vectorise it (it cannot tell
-    the rows of one 2-D array apart), and the second read of a row mostly hits the lines
-    just read for the next step. With the wheel count fixed, one loop holds all a mode
-    contributes (4 shapes, the 10 flexibility pairs and 4 displacements accumulate in
-    registers); the only stores are the state's.
+    wheel has weights 0, so its terms are 0). *propagate*: ``eta <- E eta + H g`` with
+    ``g = sum_i sum_q cof_g[i, q] grid[rows_g[i] + q]``, ``cof_g[i, q] = F_i w_iq`` the new
+    forces times the current step's weights: the current shapes are interpolated again
+    from their rows instead of being stored and reloaded: LLVM vectorised neither a loop
+    that stored the shapes (rows of one 2-D array) nor the propagation and the shapes in
+    one loop ("too many memory checks needed" for the state's stores against both row
+    sets), so they are two loops per block, the second reading the rows from L1. With the
+    wheel count fixed, the shapes loop holds all a mode contributes in registers: the 4
+    shapes, the 10 flexibility pairs ``G_ij`` (``j <= i``) and the 4 displacements; it
+    stores nothing.
     """
     nm = E_re.size
     j0 = rows[0]
@@ -342,22 +352,26 @@ def run(E_re, E_im, G1_re, G1_im, H_re, H_im,
     with ``F_i = 0``, ``newton_fail[i]`` the non-converged Newton solves of wheel i.
     Returns the largest number of Gauss-Seidel sweeps of the contact solve.
 
-    One pass over the modes per step (:func:`_modal_pass`): it propagates the state with
-    the step's new forces and, in the same pass, interpolates the next step's shapes and
-    accumulates its predicted rail displacement and flexibility. The first step's come
-    from a pass before the loop; after the last step the pass only propagates.
+    One pass over the modes per step (:func:`_modal_pass4`, or :func:`_modal_pass` for
+    more than 4 wheels) propagates the state with the step's new forces and, in the same
+    pass, interpolates the next step's shapes and accumulates its predicted rail
+    displacements and flexibility. The first step's come from a pass before the loop;
+    after the last step the next step's are computed and not used (4 wheels) or the pass
+    only propagates.
     """
     nm = E_re.size
     nw = wheel_x0.size
     ng = grid_re.shape[0]
-    # up to 4 wheels: padded to 4 for _modal_pass4 (padded entries stay 0)
+    # up to 4 wheels: padded to 4 for _modal_pass4 (padded entries stay 0); the stored
+    # shapes and scratch only for _modal_pass
     nwp = 4 if nw <= 4 else nw
-    ph_re = np.zeros((nwp, nm))
-    ph_im = np.zeros((nwp, nm))
-    ps_re = np.zeros((nwp, nm))
-    ps_im = np.zeros((nwp, nm))
-    g_re = np.zeros(nm)
-    g_im = np.zeros(nm)
+    nms = nm if nwp > 4 else 0
+    ph_re = np.zeros((nwp, nms))
+    ph_im = np.zeros((nwp, nms))
+    ps_re = np.zeros((nwp, nms))
+    ps_im = np.zeros((nwp, nms))
+    g_re = np.zeros(nms)
+    g_im = np.zeros(nms)
     rows = np.zeros(nwp, dtype=np.int64)
     wts = np.zeros((nwp, 4))
     rows_g = np.zeros(nwp, dtype=np.int64)
