@@ -12,7 +12,8 @@ from that passage; in one process, interleaved, the tool then times
   (vector Horner chains in registers) and read bandwidth of the table rows (the 16 rows
   of the 4 wheels at the passage's positions, streamed with 1 flop per byte read), and a
   micro-kernel that streams the same arrays once per step with the same flops, all
-  accumulators in registers (``floor_kernel``: no contact solve, no outputs).
+  accumulators in registers (``floor_kernel``: no contact solve, no outputs);
+* ``run`` on the first 8 modes only: the per-step cost outside the modal pass.
 
 It also checks the fused loop against the baseline on the whole passage: largest force
 difference relative to the largest force, and bit-identical repeats.
@@ -305,6 +306,17 @@ def fresh(args, n_steps=None):
     return a
 
 
+def first_modes(args, n_modes, n_steps):
+    """:func:`fresh` arguments cut to the first *n_modes* modes: the per-step cost outside
+    the modal pass (contact solve, wheel update, outputs) with a negligible pass."""
+    a = fresh(args, n_steps)
+    for i in (0, 1, 2, 3, 4, 5, 19, 20):
+        a[i] = np.ascontiguousarray(a[i][:n_modes])
+    for i in (6, 7):
+        a[i] = np.ascontiguousarray(a[i][:, :n_modes])
+    return a
+
+
 def timed(fn):
     t = time.thread_time()
     fn()
@@ -346,6 +358,7 @@ def main(argv=None):
     kernels = {
         "run": lambda: run(*fresh(args, N)),
         "run_before": lambda: run_before(*fresh(args, N)),
+        "run_8_modes": lambda: run(*first_modes(args, 8, N)),
         "floor_kernel": lambda: floor_kernel(N, E_re, E_im, G1_re, G1_im, H_re, H_im,
                                              grid_re, grid_im, grid_x0, grid_h, wheel_x0,
                                              speed, dt, eta_in, eta_out, acc),
@@ -360,7 +373,8 @@ def main(argv=None):
         for k, fn in kernels.items():
             T[k].append(timed(fn))
     med = {k: float(np.median(v)) for k, v in T.items()}
-    us = {k: 1e6 * med[k] / N for k in ("run", "run_before", "floor_kernel", "rows_stream")}
+    us = {k: 1e6 * med[k] / N for k in ("run", "run_before", "run_8_modes", "floor_kernel",
+                                         "rows_stream")}
     gflops = x.size * 32 * 2 * reps / med["fma"] / 1e9
     row_bytes = 16 * 16 * nm                     # per step
     gbs = row_bytes / (1e-6 * us["rows_stream"]) / 1e9
@@ -389,6 +403,8 @@ def main(argv=None):
         f"{us['floor_kernel']:.2f} us per step",
         f"run (fused modal pass): {us['run']:.2f} us per step = {us['run'] / us['floor_kernel']:.2f} x "
         f"the floor kernel, {us['run'] / roof:.2f} x the roofline floor",
+        f"outside the modal pass (run with the first 8 modes: contact solve, wheels, outputs): "
+        f"{us['run_8_modes']:.2f} us per step",
         f"run_before (the loop before): {us['run_before']:.2f} us per step = "
         f"{us['run_before'] / us['floor_kernel']:.2f} x the floor kernel",
         f"ratio run_before / run: {us['run_before'] / us['run']:.2f} (same process, interleaved)",
