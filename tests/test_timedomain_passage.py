@@ -247,3 +247,35 @@ def test_six_wheels_static_start_stays_static(soft):
     X = 0.3 + np.array([0.0, 3.28, 9.98, 13.26, 16.54, 19.82])
     res = simulate_fixed(case, X, None, n_steps=300, model=model)
     np.testing.assert_allclose(res.force, 1e5, rtol=2e-6)
+
+
+def test_run_in_two_calls_equals_one_call(soft, monkeypatch):
+    """The time loop carries its state in place: two calls, the second continuing from the
+    state the first left, give the same forces bit for bit as one call (fixed wheels, so
+    that the positions are the same numbers in both)."""
+    from evolve.timedomain import integrate, passage
+
+    case, model = soft
+    recorded = {}
+
+    def record(*args):   # the arguments as on entry (the tables are not copied)
+        recorded["args"] = [a.copy() if isinstance(a, np.ndarray) and a.size < 1_000_000
+                            else a for a in args]
+        return integrate.run(*args)
+
+    monkeypatch.setattr(passage, "run", record)
+    f = lambda z: 1e-6 * np.sin(2 * np.pi * z / 0.05)
+    one = simulate_fixed(case, 0.3 + np.asarray(case.vehicle.wheel_positions), f,
+                         n_steps=600, model=model)
+    args = recorded["args"]
+    n, h = args[14], 250
+    first = list(args)
+    first[14] = h
+    integrate.run(*first)
+    second = list(first)                  # state arrays: as the first call left them
+    second[14] = n - h
+    second[15] = np.ascontiguousarray(args[15][:, h:])
+    second[24:28] = [np.ascontiguousarray(a[:, h:]) for a in first[24:28]]
+    integrate.run(*second)
+    force = np.concatenate([first[24][:, :h + 1], second[24][:, 1:]], axis=1)
+    assert np.array_equal(force, one.force)

@@ -45,7 +45,7 @@ sys.path.insert(0, str(ROOT / "tools"))
 from bench_timedomain import profile  # noqa: E402
 from evolve.case import load_case  # noqa: E402
 from evolve.timedomain import passage, simulate_passage  # noqa: E402
-from evolve.timedomain.integrate import _lagrange4, _solve_contact, run  # noqa: E402, F401
+from evolve.timedomain.integrate import _lagrange4, _solve_contact, run  # noqa: E402
 
 #: flops per mode and step for 4 wheels, the minimum the step needs (a multiply or an add
 #: is one flop): interpolation 4 x 2 x 7, predicted displacement 4 x 4, G1-weighted shapes
