@@ -196,3 +196,18 @@ def test_continuous_growth_matches_the_restart_engine(tmp_path):
     sel = np.abs(a) > 0.05
     assert sel.sum() >= 5
     assert np.max(np.abs(b[sel] / a[sel] - 1)) < 0.02
+
+
+def test_wear_threads_do_not_change_the_result(monkeypatch):
+    """Two threads for the wheels' wear kernels against one (as NUMBA_NUM_THREADS=1)."""
+    from evolve.evolution import timedomain_engine as tde
+
+    out = {}
+    for threads in (1, 2):
+        monkeypatch.setattr(tde, "wear_threads", lambda t=threads: t)
+        case, eng = _engine("continuous", 0.6)
+        prof = initial_profile(case, eng.grid)
+        cond = resolve_traffic(case)[0]
+        out[threads] = [eng.passage(prof, cond)[0] for _ in range(2)]
+    for a, b in zip(out[1], out[2]):
+        assert np.array_equal(a, b)
