@@ -211,3 +211,33 @@ def test_wear_threads_do_not_change_the_result(monkeypatch):
         out[threads] = [eng.passage(prof, cond)[0] for _ in range(2)]
     for a, b in zip(out[1], out[2]):
         assert np.array_equal(a, b)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case_file,more", [
+    ("quickstart.toml", []),
+    ("class87-medium.toml", ['evolution.dynamics="timedomain"', 'supports.damping_law="viscous"',
+                             'evolution.initial="spectrum"',
+                             "evolution.initial_band_wavelengths=[0.2, 0.1, 0.05, 0.025, 0.01]",
+                             "evolution.initial_band_levels_db=[10.0, 5.0, 0.0, -5.0, -10.0]",
+                             "evolution.wear_scale=1000", "evolution.snapshot_interval=4"]),
+])
+def test_forty_passages_grow_as_with_the_restart_engine(tmp_path, case_file, more):
+    """The issue's acceptance: 40 passages, growth per band within 2 % of the restart
+    engine's where a band grows or decays by more than 0.05 dB per passage (measured on the
+    quick start: 0.06 % at most)."""
+    import h5py
+
+    from evolve.evolution.api import run_evolution
+
+    rates = {}
+    for running in ("restart", "continuous"):
+        case = load_case(CASES / case_file, more + [
+            "evolution.passes=40", f'timedomain.running="{running}"'])
+        run_evolution(case, tmp_path / f"{running}.h5")
+        with h5py.File(tmp_path / f"{running}.h5") as f:
+            rates[running] = f["growth/rate"][...]
+    a, b = rates["restart"], rates["continuous"]
+    sel = np.abs(a) > 0.05
+    assert sel.sum() >= 3
+    assert np.max(np.abs(b[sel] / a[sel] - 1)) < 0.02

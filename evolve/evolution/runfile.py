@@ -12,6 +12,9 @@ Layout (``kind = "evolution"``; every dataset has ``units``, ``long_name`` and
     /traffic/...      resolved traffic entries [entry]: entry (scale, 0-based), share,
                       speed (m/s), traction (N)
     /state/profile    current profile r (m, positive downwards) after passages_done [x]
+    /state/engine/*   the passage engine's state after passages_done (fixed shapes; the
+                      vehicle of a continuous time-domain run per traffic speed: modal
+                      state, wheels, window position, step count)
     /summary/...      one row per passage [passage] or [passage, wheel]: passage (scale),
                       traffic_index, speed, traction,
                       peak_force, mean_force (N), mean_wear (m) per wheel, contact_loss,
@@ -37,7 +40,7 @@ them; the group-local scales ``grid/x`` and ``snapshots/band_centre`` stay attac
 Crash safety: the run file under its name is never modified in place. A checkpoint brings a
 second copy of the run file, the *spare* ``.NAME.spare.tmp`` (the previous checkpoint's
 file), up to date by appending the rows it lacks to its resizable datasets and rewriting
-the small state (profile, counters, growth fit); it then flushes and fsyncs the spare and
+the small state (profile, engine state, counters, growth fit); it then flushes and fsyncs the spare and
 moves it over the name with ``os.replace`` (then fsyncs the folder); the replaced file,
 kept by a hard link, becomes the next spare. A kill at any moment leaves the old or the
 new complete file under the name; a spare a kill may have left half-written is removed
