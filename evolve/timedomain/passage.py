@@ -218,13 +218,19 @@ _MODELS: dict[str, TrackModel] = {}
 
 
 def track_model(case: Case) -> TrackModel:
-    """The :class:`TrackModel` of *case*, built once per physically distinct track and cached."""
+    """The :class:`TrackModel` of *case*, built once per physically distinct track and cached
+    in the process and on disk (:mod:`.store`)."""
+    from . import store
+
     key = _model_key(case)
     model = _MODELS.get(key)
     if model is None:
         if len(_MODELS) >= 4:
             _MODELS.pop(next(iter(_MODELS)))
-        model = TrackModel.from_case(case)
+        model = store.load(case, key)
+        if model is None:
+            model = TrackModel.from_case(case)
+            store.save(model, key)
         _MODELS[key] = model
     return model
 
