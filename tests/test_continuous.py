@@ -241,3 +241,78 @@ def test_forty_passages_grow_as_with_the_restart_engine(tmp_path, case_file, mor
     sel = np.abs(a) > 0.05
     assert sel.sum() >= 3
     assert np.max(np.abs(b[sel] / a[sel] - 1)) < 0.02
+
+
+MIX = """
+[[traffic]]
+share = 1
+[[traffic]]
+share = 1
+speed_kmh = 160.0
+traction = 10e3
+"""
+
+
+def _mixed_case_file(tmp_path):
+    path = tmp_path / "mix.toml"
+    path.write_text((CASES / "quickstart.toml").read_text() + MIX)
+    return path
+
+
+def _rates(path, overrides, tmp_path, running):
+    import h5py
+
+    from evolve.evolution.api import run_evolution
+
+    case = load_case(path, overrides + [f'timedomain.running="{running}"'])
+    out = tmp_path / f"{running}.h5"
+    run_evolution(case, out)
+    with h5py.File(out) as f:
+        return f["growth/rate"][...]
+
+
+def test_traffic_mix_resumes_bit_identically(tmp_path):
+    """Two speeds: one vehicle each, both in the checkpoint."""
+    import h5py
+
+    from evolve.cli import main
+
+    path = _mixed_case_file(tmp_path)
+    a, b = tmp_path / "a.h5", tmp_path / "b.h5"
+    common = ["--quiet", "--set", "evolution.section_length=0.6", "--set",
+              "evolution.checkpoint_interval=1"]
+    assert main(["run", str(path), "-o", str(a), "--passes", "3", *common]) == 0
+    assert main(["resume", str(a), "--passes", "3", "--quiet"]) == 0
+    assert main(["run", str(path), "-o", str(b), "--passes", "6", *common]) == 0
+    with h5py.File(a) as fa, h5py.File(b) as fb:
+        assert np.array_equal(fa["state/profile"][...], fb["state/profile"][...])
+        assert set(fa["summary/traffic_index"][...]) == {0, 1}
+        for j in (0, 1):
+            assert fa[f"state/engine/{j}/step"][0] > 0
+            assert np.array_equal(fa[f"state/engine/{j}/eta_re"][...],
+                                  fb[f"state/engine/{j}/eta_re"][...])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("which", ["traffic-mix", "soft-180", "halfspace-filter"])
+def test_continuous_growth_in_other_configurations(tmp_path, which):
+    """Continuous against restart beyond the quick start: two vehicle types in one run,
+    the soft pad (16 m run-in) at 180 km/h, and the half-space contact filter."""
+    common = ["evolution.passes=16", "evolution.snapshot_interval=2"]
+    if which == "traffic-mix":
+        path, more = _mixed_case_file(tmp_path), ["evolution.section_length=1.2"]
+    elif which == "soft-180":
+        path = CASES / "class87-soft.toml"
+        more = ['evolution.dynamics="timedomain"', 'supports.damping_law="viscous"',
+                "operation.speed_kmh=180", 'evolution.initial="spectrum"',
+                "evolution.initial_band_wavelengths=[0.2, 0.1, 0.05, 0.025, 0.01]",
+                "evolution.initial_band_levels_db=[10.0, 5.0, 0.0, -5.0, -10.0]",
+                "evolution.wear_scale=1000"]
+    else:
+        path = CASES / "quickstart.toml"
+        more = ['timedomain.contact_filter="halfspace"']
+    a = _rates(path, common + more, tmp_path, "restart")
+    b = _rates(path, common + more, tmp_path, "continuous")
+    sel = np.abs(a) > 0.05
+    assert sel.sum() >= 3
+    assert np.max(np.abs(b[sel] / a[sel] - 1)) < 0.02, (a[sel], b[sel])
