@@ -50,29 +50,11 @@ if TYPE_CHECKING:
 
 MARGIN = 0.05  #: m of extended grid on each side for patches reaching past the section ends
 
-_POOL: list = []
-
-
 def wear_threads() -> int:
-    """Threads for the wheels' wear kernels: 2 at most, 1 with ``NUMBA_NUM_THREADS=1`` or
-    one CPU."""
-    import os
+    """Threads for the wheels' wear kernels (:func:`evolve.parallel.threads`)."""
+    from ..parallel import threads
 
-    import numba
-
-    return max(1, min(2, int(numba.config.NUMBA_NUM_THREADS), os.cpu_count() or 1))
-
-
-def _wear_pool():
-    """A shared thread pool of :func:`wear_threads` workers, or None for one."""
-    if wear_threads() < 2:
-        return None
-    if not _POOL:
-        from concurrent.futures import ThreadPoolExecutor
-
-        _POOL.append(ThreadPoolExecutor(max_workers=wear_threads(),
-                                        thread_name_prefix="evolve-wear"))
-    return _POOL[0]
+    return threads()
 
 
 class TimeDomainEngine(PassageEngine):
@@ -282,8 +264,9 @@ class TimeDomainEngine(PassageEngine):
         # the wheels' kernels are independent and release the GIL: on up to two threads
         # (one with NUMBA_NUM_THREADS=1); the sum below keeps the wheel order, so the
         # result does not depend on the thread count
-        pool = _wear_pool()
-        wears = list(pool.map(wheel, range(nw))) if pool else [wheel(i) for i in range(nw)]
+        from ..parallel import map_ordered
+
+        wears = map_ordered(wheel, range(nw), wear_threads())
         for i, (xw, fw, ext_index, x0) in enumerate(paths):
             w = wears[i]
             folded = np.bincount(ext_index, weights=w.wear, minlength=n)

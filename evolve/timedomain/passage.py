@@ -294,8 +294,16 @@ def halfspace_roughness(case: Case, roughness: Roughness, x_lo: float = 0.0,
               wheel_radius=case.vehicle.wheel_radius)
     if isinstance(roughness, Profile) and roughness.period is not None:
         dx = roughness.dx
-        req = equivalent_roughness(roughness.heights, roughness.x0 - 0.5 * dx, dx,
-                                   periodic=True, **kw)
+        x0 = roughness.x0 - 0.5 * dx
+        centres = roughness.x0 + dx * np.arange(roughness.heights.size)
+        # two halves of the section, always (so the result does not depend on the thread
+        # count), solved on two threads where there are two
+        from ..parallel import map_ordered
+
+        parts = np.array_split(centres, 2)
+        req = np.concatenate(map_ordered(
+            lambda pos: equivalent_roughness(roughness.heights, x0, dx, pos, periodic=True,
+                                             **kw), parts))
         return Profile(x0=roughness.x0, dx=dx, heights=req, period=roughness.period,
                        equivalent=True)
     if not (np.isfinite(x_lo) and np.isfinite(x_hi) and x_hi >= x_lo):
