@@ -155,6 +155,18 @@ def _engine(running, section=L, *more):
     return case, eng
 
 
+def _rates(path, overrides, tmp_path, running):
+    import h5py
+
+    from evolve.evolution.api import run_evolution
+
+    case = load_case(path, overrides + [f'timedomain.running="{running}"'])
+    out = tmp_path / f"{running}.h5"
+    run_evolution(case, out)
+    with h5py.File(out) as f:
+        return f["growth/rate"][...]
+
+
 def test_continuous_passage_wear_matches_the_restart_passage():
     """The same profile, passage after passage: wear of the continuous engine against the
     restart engine (static equilibrium, settled run-in) on the random quick-start profile."""
@@ -180,19 +192,10 @@ def test_section_of_no_whole_number_of_spans_is_refused():
 def test_continuous_growth_matches_the_restart_engine(tmp_path):
     """12 passages of the quick start on 0.6 m: growth per band within 2 % of the restart
     engine's where a band grows or decays by more than 0.05 dB per passage."""
-    import h5py
-
-    from evolve.evolution.api import run_evolution
-
-    rates = {}
-    for running in ("restart", "continuous"):
-        case = load_case(CASES / "quickstart.toml", [
-            "evolution.section_length=0.6", "evolution.passes=12",
-            "evolution.snapshot_interval=2", f'timedomain.running="{running}"'])
-        run_evolution(case, tmp_path / f"{running}.h5")
-        with h5py.File(tmp_path / f"{running}.h5") as f:
-            rates[running] = f["growth/rate"][...]
-    a, b = rates["restart"], rates["continuous"]
+    more = ["evolution.section_length=0.6", "evolution.passes=12",
+            "evolution.snapshot_interval=2"]
+    a, b = (_rates(CASES / "quickstart.toml", more, tmp_path, running)
+            for running in ("restart", "continuous"))
     sel = np.abs(a) > 0.05
     assert sel.sum() >= 5
     assert np.max(np.abs(b[sel] / a[sel] - 1)) < 0.02
@@ -226,18 +229,8 @@ def test_forty_passages_grow_as_with_the_restart_engine(tmp_path, case_file, mor
     """The issue's acceptance: 40 passages, growth per band within 2 % of the restart
     engine's where a band grows or decays by more than 0.05 dB per passage (measured on the
     quick start: 0.06 % at most)."""
-    import h5py
-
-    from evolve.evolution.api import run_evolution
-
-    rates = {}
-    for running in ("restart", "continuous"):
-        case = load_case(CASES / case_file, more + [
-            "evolution.passes=40", f'timedomain.running="{running}"'])
-        run_evolution(case, tmp_path / f"{running}.h5")
-        with h5py.File(tmp_path / f"{running}.h5") as f:
-            rates[running] = f["growth/rate"][...]
-    a, b = rates["restart"], rates["continuous"]
+    a, b = (_rates(CASES / case_file, more + ["evolution.passes=40"], tmp_path, running)
+            for running in ("restart", "continuous"))
     sel = np.abs(a) > 0.05
     assert sel.sum() >= 3
     assert np.max(np.abs(b[sel] / a[sel] - 1)) < 0.02
@@ -257,18 +250,6 @@ def _mixed_case_file(tmp_path):
     path = tmp_path / "mix.toml"
     path.write_text((CASES / "quickstart.toml").read_text() + MIX)
     return path
-
-
-def _rates(path, overrides, tmp_path, running):
-    import h5py
-
-    from evolve.evolution.api import run_evolution
-
-    case = load_case(path, overrides + [f'timedomain.running="{running}"'])
-    out = tmp_path / f"{running}.h5"
-    run_evolution(case, out)
-    with h5py.File(out) as f:
-        return f["growth/rate"][...]
 
 
 def test_traffic_mix_resumes_bit_identically(tmp_path):
