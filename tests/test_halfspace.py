@@ -416,3 +416,53 @@ def test_rough_profile_with_loss_and_full_sliding_converges_everywhere():
     assert w.counts.contact_loss > 0 and w.counts.full_sliding > 0
     assert w.counts.long_patch == 0 and w.counts.negative_curvature == 0
     assert np.all(np.isfinite(w.wear)) and np.all(w.wear >= 0)
+
+
+# -- path step of the time-domain engine ---------------------------------------------------
+
+def _below_1mm(wear, length):
+    """Largest harmonic amplitude of *wear* at wavelengths below 1 mm, relative to its mean."""
+    s = np.abs(np.fft.rfft(wear - wear.mean())) * 2 / wear.size / wear.mean()
+    lam = length / np.maximum(np.arange(s.size), 1e-12)
+    return s[lam < 1e-3].max()
+
+
+@pytest.mark.parametrize("dx", [0.25e-3, 0.125e-3])
+def test_wear_path_removes_the_path_step_ripple_and_images(dx):
+    """The time-domain path step ``V dt`` (0.67 mm: 2.7 or 5.3 cells) against the sub-cell
+    path of :func:`wear_path`, on a smooth periodic rail, at constant load and under a
+    60 mm force wave. The reference is the same kernel on a path of 4.24 steps per cell.
+
+    At ``dl = 0.67 mm`` the deposit has a ripple of 2.3 % of the mean wear at
+    ``lambda = dl`` whatever the cell size (it moves with the step, not the grid) and the
+    mean wear is 2.5-2.8 % low; on the sub-cell path the ripple below 1 mm is 0.02-0.07 %
+    and the mean 0.2-0.4 % low.
+    """
+    c = contact()
+    length = 0.12
+    n = int(round(length / dx))
+    m = 180
+    xw = (np.arange(m) + 0.5) * (length / m)
+    for f_d in (0.0, 30e3):
+        fw = F + f_d * np.sin(2 * np.pi * xw / 0.06)
+        coarse = passage_wear(c, R, np.zeros(n), 0.0, dx, xw, fw, periodic=True).wear
+        xs, fs = hs.wear_path(xw, fw, length, n)
+        assert xs.size == hs.path_steps(n) and abs(xs[0] - 0.5 * length / xs.size) < 1e-15
+        np.testing.assert_allclose(np.interp(xw, xs, fs, period=length), fw,
+                                   rtol=2e-3 * f_d / F + 1e-12)
+        sub = passage_wear(c, R, np.zeros(n), 0.0, dx, xs, fs, periodic=True).wear
+        mf = int(round(4.236 * n)) | 1
+        xf = (np.arange(mf) + 0.5) * (length / mf)
+        ref = passage_wear(c, R, np.zeros(n), 0.0, dx, xf,
+                           F + f_d * np.sin(2 * np.pi * xf / 0.06), periodic=True).wear
+        assert _below_1mm(coarse, length) > 5e-3                  # measured 8.6e-3..2.3e-2
+        assert _below_1mm(sub, length) < 1e-3                     # measured 1.9e-4..6.6e-4
+        assert abs(coarse.mean() / ref.mean() - 1) > 0.015        # measured 2.5-2.8 %
+        assert abs(sub.mean() / ref.mean() - 1) < 0.005           # measured 0.2-0.4 %
+
+
+def test_wear_path_keeps_a_path_that_is_already_fine():
+    xw = (np.arange(700) + 0.5) * (0.1 / 700)
+    fw = np.full(700, F)
+    xs, fs = hs.wear_path(xw, fw, 0.1, 400)
+    assert xs is xw or np.array_equal(xs, xw)

@@ -18,6 +18,14 @@ margin), and the deposit is folded back modulo ``L``:
 every rail cell is passed exactly once per wheel and no wear is lost at the ends. To make
 the path cover exactly one period, the time step is reduced to ``dt' = L / (V m)`` with
 ``m = ceil(L / (V dt))`` steps (never above ``timedomain.time_step``).
+
+With ``contact.model = "halfspace"`` the kernel does not step with the dynamics: ``V dt``
+(0.67 mm at 120 km/h and 20 us) is several cells, and a path step above the cell size
+leaves a deposit ripple at ``lambda = V dt`` and images of the force spectrum at
+``1/(V dt) -+ f`` in the grid-scale bands. It integrates the path of the quasi-static
+engine instead (about 0.62 cells per step, :func:`evolve.wear.halfspace.path_steps`), the
+force interpolated linearly between the time steps
+(:func:`evolve.wear.halfspace.wear_path`). The ``hertz`` kernel keeps the time-domain path.
 """
 
 from __future__ import annotations
@@ -57,6 +65,8 @@ class TimeDomainEngine(PassageEngine):
         self.last_paths: list[tuple[np.ndarray, np.ndarray]] = []
         #: the whole time-domain result of the last passage
         self.last_result = None
+        #: the half-space kernel runs on a sub-cell path (module notes)
+        self.halfspace = getattr(case.contact, "model", "hertz") == "halfspace"
 
     def describe(self) -> dict:
         """Settings recorded in the run file, with the settled run-in of each traffic speed
@@ -68,7 +78,9 @@ class TimeDomainEngine(PassageEngine):
                 "model_length": self.model.length, "contact_filter": td.contact_filter,
                 "curvature_filter": self.curvature_profiles.mode,
                 "run_in": run_in,
-                "wear": "evolve.wear.passage_wear, path folded onto the periodic section"}
+                "wear": "evolve.wear.passage_wear, path folded onto the periodic section"
+                        + (", sub-cell path (evolve.wear.halfspace.wear_path)"
+                           if self.halfspace else "")}
 
     def _case_for(self, speed: float) -> tuple[Case, int, RunIn]:
         """The case with the reduced time step and the settled run-in for *speed*, the steps
@@ -118,6 +130,7 @@ class TimeDomainEngine(PassageEngine):
     def passage(self, profile, condition: TrafficCondition):
         from ..timedomain.passage import simulate_passage
         from ..wear import passage_wear
+        from ..wear.halfspace import wear_path
 
         case, m, run_in = self._case_for(condition.speed)
         L, dx = self.grid.length, self.grid.cell_size
@@ -142,8 +155,9 @@ class TimeDomainEngine(PassageEngine):
                 raise RuntimeError(f"timedomain engine: wheel {i + 1} has {xw.size} path "
                                    f"points in the section, expected {m}")
             ext = np.ascontiguousarray(seen[i][self._ext_index])
+            xk, fk = wear_path(xw, fw, L, n) if self.halfspace else (xw, fw)  # module notes
             w = passage_wear(case.contact, case.vehicle.wheel_radius, ext, -mc * dx,
-                             dx, xw, fw, traction=condition.traction, periodic=False)
+                             dx, xk, fk, traction=condition.traction, periodic=False)
             folded = np.bincount(self._ext_index, weights=w.wear, minlength=n)
             total += folded
             peak[i], mean_f[i], mean_w[i] = fw.max(), fw.mean(), folded.mean()

@@ -916,6 +916,56 @@ def path_steps(n_cells):
     return out.reshape(np.shape(n_cells))
 
 
+def wear_path(contact_points, force, length, n_cells):
+    """The path the half-space kernel integrates when the given path is coarser than the
+    grid: ``m_w = path_steps(n_cells)`` steps (about 0.62 cells each, a count coprime with
+    the cells) over the interval the given path stands for, the force interpolated
+    linearly between the given points.
+
+    Why: the kernel integrates the transient contact of each material cell along the
+    path, one path point per step. A material cell's frictional work then depends on where
+    it lies relative to the steps (its phase ``x mod dl``), an O(dl^1.5..2) quadrature error
+    of the contact's entry, stick-slip and exit events that repeats with the path step: on a
+    smooth rail at constant load a step of 2.67 cells (the time-domain path ``V dt`` at
+    120 km/h and 20 us, 0.25 mm cells) deposits a ripple of 2 % of the mean wear at
+    ``lambda = dl`` (0.67 mm), 0.2 % at 0.62 cells, and the mean wear itself is 2 % low.
+    And a force known at one point per step ``dl`` deposits images of its spectrum at
+    ``1/dl -+ f``: long-wavelength force content (sleeper passing, P2) lands in the
+    grid-scale bands. Neither is physics; both vanish as the path step goes below the cell
+    size. The force between the points of the dynamics is what their sampling allows
+    (linear interpolation; its images are suppressed by ``sinc^2``).
+
+    Parameters
+    ----------
+    contact_points : array
+        Contact points ``X_k`` (m) at a uniform step ``dl = length / m``, each the midpoint
+        of its step: the path covers ``[X_0 - dl/2, X_0 - dl/2 + length)``.
+    force : array
+        Normal force (N) at the contact points.
+    length : float
+        Length of the path (m): one period of a periodic section (the interpolation wraps
+        over it, the last point joined to the first).
+    n_cells : int
+        Cells of the grid over ``length``.
+
+    Returns
+    -------
+    (x, f) : ndarrays
+        Contact points (m, midpoints of ``m_w`` uniform steps) and forces (N).
+    """
+    xw = np.asarray(contact_points, dtype=float)
+    fw = np.asarray(force, dtype=float)
+    m = xw.size
+    length = float(length)
+    mw = int(path_steps(int(n_cells)))
+    if m >= mw:
+        return xw, fw
+    start = xw[0] - 0.5 * length / m
+    x = start + (np.arange(mw) + 0.5) * (length / mw)
+    f = np.interp(x, xw, fw, period=length)
+    return x, f
+
+
 # -- equivalent roughness for the dynamics (timedomain.contact_filter = "halfspace") ------
 
 @njit(cache=True)
@@ -1033,5 +1083,5 @@ def state_arrays(force_max, dx, e_prime, half_width, wheel_radius,
 
 __all__ = ["influence", "normal_solve", "tangential_solve", "roll", "deposit_passage",
            "sinusoid_wear", "growth_batch", "equivalent_roughness", "sinusoid_cells",
-           "path_steps",
+           "path_steps", "wear_path",
            "WINDOW_FACTOR", "N_COUNTS"]
