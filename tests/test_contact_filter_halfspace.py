@@ -110,3 +110,70 @@ def test_halfspace_needs_equal_static_loads():
     case = quick("halfspace", "vehicle.static_load=[100e3, 100e3, 90e3, 90e3]")
     with pytest.raises(InputError, match="timedomain.contact_filter"):
         halfspace_roughness(case, lambda X: 0 * X, 0.0, 1.0)
+
+
+# -- the half-space kernel on the time-domain path ------------------------------------------
+
+def _sines_case(dx, wavelengths, amplitudes_um):
+    return load_case(CASE, [f"evolution.section_length={SECTION}", f"evolution.cell_size={dx}",
+                            'evolution.initial="sines"',
+                            f"evolution.initial_sine_wavelengths={list(wavelengths)}",
+                            f"evolution.initial_sine_amplitudes_um={list(amplitudes_um)}",
+                            'contact.model="halfspace"', 'timedomain.contact_filter="halfspace"'])
+
+
+def _harmonic_growth(case, passes):
+    """dB per passage of each initial sine (its harmonic), passage by passage."""
+    from evolve.evolution.initial import evolution_grid, initial_profile
+
+    grid = evolution_grid(case)
+    engine = build_engine(case, grid)
+    engine.validate()
+    cond = resolve_traffic(case)[0]
+    r = initial_profile(case, grid)
+    lam = np.asarray(case.evolution.initial_sine_wavelengths)
+    basis = np.exp(-2j * np.pi * grid.x[None, :] / lam[:, None])
+
+    def amp(r):
+        return np.abs(basis @ r) * 2 / r.size
+
+    out, last, wear = [], amp(r), None
+    for _ in range(passes):
+        wear, _ = engine.passage(r, cond)
+        r = r + case.evolution.wear_scale * wear
+        now = amp(r)
+        out.append(20 * np.log10(now / last))
+        last = now
+    return np.array(out), engine, wear
+
+
+def test_time_domain_halfspace_wear_has_no_path_step_ripple():
+    """Time-domain passage with the half-space kernel and contact filter, 0.25 mm cells
+    (``V dt`` = 0.667 mm = 2.67 cells), over long waves only: the deposit below four cells
+    is below 0.1 % of the mean wear (measured 0.02 %; the kernel stepping ``V dt`` left
+    1.8 % at lambda = V dt)."""
+    dx = 0.25e-3
+    long_only = _sines_case(dx, [SECTION / 12, SECTION / 120], [1.0, 0.3])
+    _, engine, wear = _harmonic_growth(long_only, 1)
+    assert engine.halfspace and "sub-cell path" in engine.describe()["wear"]
+    s = np.abs(np.fft.rfft(wear - wear.mean())) * 2 / wear.size / wear.mean()
+    lam = SECTION / np.maximum(np.arange(s.size), 1e-12)
+    assert s[lam < 4 * dx].max() < 1e-3
+
+
+@pytest.mark.slow
+def test_time_domain_halfspace_grid_scale_decays_and_growth_is_grid_converged():
+    """Seeded sines of 2 to 3.4 cells (``V dt`` among them) fall in every passage on 0.25 mm
+    cells (measured -1.2 to -10.0 dB); the growth of 50, 5 and 1.5 mm sines per passage on
+    0.25 and 0.125 mm cells agrees (measured within 0.001, 0.003 and 0.3 dB per passage)."""
+    grid_scale = [SECTION / 700, SECTION / 900, SECTION / 960, SECTION / 1200]  # 3.4-2 cells
+    g, _, _ = _harmonic_growth(_sines_case(0.25e-3, [SECTION / 12] + grid_scale,
+                                           [1.0] + [0.05] * 4), 3)
+    assert np.all(g[:, 1:] < -0.5), g
+    lam, amp = [SECTION / 12, SECTION / 120, SECTION / 400], [1.0, 0.3, 0.1]
+    coarse, _, _ = _harmonic_growth(_sines_case(0.25e-3, lam, amp), 2)
+    fine, _, _ = _harmonic_growth(_sines_case(0.125e-3, lam, amp), 2)
+    assert np.all(coarse < 0) and np.all(fine < 0)
+    diff = np.abs(coarse - fine)
+    assert np.all(diff[:, :2] < 0.02), diff
+    assert np.all(diff[:, 2] < 0.5), diff
