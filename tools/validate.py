@@ -492,6 +492,23 @@ def section_evolution(out: list[str]) -> None:
     run.with_name(f".{run.name}.lock").unlink(missing_ok=True)
 
 
+# -- 7. half-space contact in the evolution (separate tool) ---------------------------------
+HALFSPACE_SECTION = (
+    "## 7. Time-domain evolution with the half-space contact\n\n"
+    "The quick start and a 3 m medium-pad section with `contact.model = \"halfspace\"` and "
+    "`timedomain.contact_filter = \"halfspace\"` beside the Hertz kernel (growth per band "
+    "from 1 mm to 100 mm, the grid-scale bands, 0.25 vs 0.125 mm cells, the kernel's path "
+    "step, short waves in the 2D model, whether `curvature_filter` is still needed) are in "
+    "[halfspace_evolution.md](halfspace_evolution.md), written by "
+    "`python tools/halfspace_evolution.py` (about 15 min on 2 cores, so not part of this "
+    "script); the growth rate G of the half-space kernel beside the memo variants is in "
+    "[halfspace_table.md](halfspace_table.md) (`tools/halfspace_table.py`).\n")
+
+
+def section_halfspace(out: list[str]) -> None:
+    out.append(HALFSPACE_SECTION)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="skip the evolution run")
@@ -515,6 +532,7 @@ def main(argv=None) -> int:
     if not args.quick:
         section_sine_growth(out)
         section_evolution(out)
+    section_halfspace(out)
     out.append(f"\n_Report generated in {time.perf_counter() - t0:.0f} s._\n")
     (REPORT / "README.md").write_text("\n".join(out))
     print(f"wrote {REPORT / 'README.md'}")

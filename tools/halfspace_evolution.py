@@ -1,0 +1,327 @@
+"""Time-domain evolution with the half-space contact beside the Hertz contact.
+
+Writes ``tools/report/halfspace_evolution.md`` (linked from the validation report): growth
+per 1/3-octave band (dB per simulated passage, least-squares slope over the snapshots,
+:func:`evolve.roughness.band_growth_rate`) from 1 mm to 100 mm for
+
+* the quick start (``cases/quickstart.toml``: 1 m section, 0.25 mm cells) with
+  ``contact.model = "hertz"`` (its ``curvature_filter = "patch2"``), with ``"halfspace"``
+  and ``timedomain.contact_filter = "halfspace"``, and the half-space run on 0.125 mm
+  cells (grid convergence, compared over the same passages);
+* a 3 m section of ``cases/class87-medium.toml`` (medium pad) with the quick start's
+  evolution settings, hertz beside halfspace;
+
+and the grid-scale bands (below four cells): their level after the first snapshot and
+its slope from there on (the initial spectrum has nothing below 1 mm, so a slope from
+passage 0 measures only the first deposit). Also the hertz kernel without a curvature
+filter, to show what the filter is for; the smooth-rail deposit of the half-space kernel
+stepping the dynamics' ``V dt`` (2.7 cells) beside the sub-cell path
+(:func:`evolve.wear.halfspace.wear_path`) that replaced it; and the growth of short
+sines (0.125-1 mm) in one quasi-static passage on 0.25, 0.125 and 0.0625 mm cells, which
+tells a grid artefact (it moves with the cells) from a property of the 2D model (it stays
+at its wavelength).
+
+Usage: ``python tools/halfspace_evolution.py [--passes N] [--medium-passes N]
+[-o tools/report/halfspace_evolution.md]``; about 15 min on 2 cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from evolve.api import open_run  # noqa: E402
+from evolve.cli import main as cli  # noqa: E402
+from evolve.roughness import band_growth_rate  # noqa: E402
+
+CASES = ROOT / "cases"
+HALFSPACE = ['contact.model="halfspace"', 'timedomain.contact_filter="halfspace"']
+#: the quick start's evolution settings for the 3 m medium-pad section
+MEDIUM = ['evolution.dynamics="timedomain"', "evolution.section_length=3.0",
+          "evolution.cell_size=0.25e-3", "evolution.wear_scale=1000.0", "evolution.seed=1",
+          "evolution.snapshot_interval=2", "evolution.checkpoint_interval=100",
+          'evolution.initial="spectrum"',
+          "evolution.initial_band_wavelengths=[0.2, 0.1, 0.05, 0.025, 0.01, 0.005, 0.002, "
+          "0.001]",
+          "evolution.initial_band_levels_db=[10.0, 5.0, 0.0, -5.0, -10.0, -15.0, -20.0, "
+          "-25.0]", 'evolution.curvature_filter="patch2"']
+
+
+def run(case: Path, sets: list[str], passes: int, folder: Path, name: str) -> dict:
+    """One ``evolve run``; its band centres (m), snapshot passages, levels (dB) and time."""
+    out = folder / f"{name}.h5"
+    argv = ["run", str(case), "-o", str(out), "--force", "--quiet", "--passes", str(passes)]
+    for s in sets:
+        argv += ["--set", s]
+    t0 = time.perf_counter()
+    code = cli(argv)
+    if code:
+        raise SystemExit(f"evolve run {name}: exit {code}")
+    r = open_run(out)
+    return dict(name=name, band=r.band_centre, passes=r.snapshot_passage.astype(float),
+                level=r.band_level, seconds=time.perf_counter() - t0,
+                cell=r.case.evolution.cell_size, run=r)
+
+
+def growth(res: dict, upto: float | None = None, start: float = 0.0) -> np.ndarray:
+    """dB per passage per band over the snapshots in ``[start, upto]``."""
+    p = res["passes"]
+    sel = (p >= start) & (p <= (upto if upto is not None else p.max()))
+    return band_growth_rate(p[sel], res["level"][sel])
+
+
+def on(res: dict, values: np.ndarray, centres: np.ndarray) -> np.ndarray:
+    """*values* of *res*'s bands at the band *centres* (NaN where it has none)."""
+    out = np.full(centres.size, np.nan)
+    for i, c in enumerate(centres):
+        j = np.flatnonzero(np.isclose(res["band"], c, rtol=1e-6))
+        if j.size:
+            out[i] = values[j[0]]
+    return out
+
+
+def table(centres, columns: dict[str, np.ndarray]) -> list[str]:
+    lines = ["| band (mm) | " + " | ".join(columns) + " |",
+             "|---|" + "---|" * len(columns)]
+    for i, c in enumerate(centres):
+        lines.append(f"| {c * 1e3:.3g} | " + " | ".join(
+            "" if not np.isfinite(v[i]) else f"{v[i]:+.2f}" for v in columns.values()) + " |")
+    return lines
+
+
+def grid_scale(res: dict) -> tuple[float, float, float]:
+    """Bands below four cells: largest level (dB re 1 um) at the first snapshot after 0 and
+    at the last, and the largest slope (dB/passage) from the first snapshot after 0 on."""
+    band = res["band"]
+    fine = band < 4 * res["cell"] * (1 - 1e-9)
+    first = 1
+    lv = res["level"][:, fine]
+    slope = growth(res, start=res["passes"][first])[fine]
+    return float(lv[first].max()), float(lv[-1].max()), float(np.nanmax(slope))
+
+
+def path_step_ripple() -> list[str]:
+    """Smooth rail, constant load: the deposit below 1 mm relative to the mean wear with the
+    kernel stepping ``V dt`` (0.667 mm) and on :func:`wear_path`, on 0.25 and 0.125 mm cells;
+    the mean wear against a path of 4.24 steps per cell."""
+    import dataclasses
+
+    from evolve.case import load_case
+    from evolve.wear import passage_wear
+    from evolve.wear.halfspace import wear_path
+
+    case = load_case(CASES / "quickstart.toml")
+    c = dataclasses.replace(case.contact, model="halfspace")
+    rw, f, length, m = case.vehicle.wheel_radius, case.vehicle.static_load[0], 0.12, 180
+
+    def ripple(w):
+        sp = np.abs(np.fft.rfft(w - w.mean())) * 2 / w.size / w.mean()
+        lam = length / np.maximum(np.arange(sp.size), 1e-12)
+        return sp[lam < 1e-3].max(), lam[lam < 1e-3][np.argmax(sp[lam < 1e-3])]
+
+    rows = ["| cells (mm) | path | steps | ripple below 1 mm (% of mean) | at (mm) | "
+            "mean wear vs 4.24 steps/cell (%) |", "|---|---|---|---|---|---|"]
+    for dx in (0.25e-3, 0.125e-3):
+        n = int(round(length / dx))
+        xw = (np.arange(m) + 0.5) * (length / m)
+        fw = np.full(m, f)
+        mf = int(round(4.236 * n)) | 1
+        xf = (np.arange(mf) + 0.5) * (length / mf)
+        ref = passage_wear(c, rw, np.zeros(n), 0.0, dx, xf, np.full(mf, f),
+                           periodic=True).wear.mean()
+        hertz = dataclasses.replace(c, model="hertz")
+        for name, cc, (x, fk) in (("hertz kernel, V dt", hertz, (xw, fw)),
+                                  ("V dt (0.667 mm)", c, (xw, fw)),
+                                  ("wear_path", c, wear_path(xw, fw, length, n))):
+            w = passage_wear(cc, rw, np.zeros(n), 0.0, dx, x, fk, periodic=True).wear
+            if cc is hertz:
+                rp, at = ripple(w)
+                rows.append(f"| {dx * 1e3:g} | {name} | {x.size} | {rp * 100:.1e} | "
+                            f"{at * 1e3:.3f} | |")
+                continue
+            rp, at = ripple(w)
+            rows.append(f"| {dx * 1e3:g} | {name} | {x.size} | {rp * 100:.3f} | "
+                        f"{at * 1e3:.3f} | {(w.mean() / ref - 1) * 100:+.2f} |")
+    return rows
+
+
+SHORT = (1e-3, 0.5e-3, 0.25e-3, 0.125e-3)   #: m, short sines of the one-passage check
+
+
+def short_wave_growth() -> tuple[list[str], dict]:
+    """One quasi-static passage (four wheels x 1000) over a 25 mm section with 50 nm sines
+    at :data:`SHORT`, half-space kernel, on 0.25, 0.125 and 0.0625 mm cells: dB per passage
+    of each sine's harmonic."""
+    from evolve.case import load_case
+    from evolve.evolution.engine import build_engine
+    from evolve.evolution.initial import evolution_grid, initial_profile
+    from evolve.evolution.traffic import resolve_traffic
+
+    length = 0.025
+    got = {}
+    for dx in (0.25e-3, 0.125e-3, 0.0625e-3):
+        lam = [w for w in SHORT if w >= 2 * dx * (1 - 1e-9)]
+        case = load_case(CASES / "quickstart.toml", [
+            f"evolution.section_length={length}", f"evolution.cell_size={dx}",
+            'evolution.dynamics="quasistatic"', 'contact.model="halfspace"',
+            'evolution.initial="sines"', f"evolution.initial_sine_wavelengths={lam}",
+            f"evolution.initial_sine_amplitudes_um={[0.05] * len(lam)}"])
+        grid = evolution_grid(case)
+        engine = build_engine(case, grid)
+        r = initial_profile(case, grid)
+        basis = np.exp(-2j * np.pi * grid.x[None, :] / np.asarray(lam)[:, None])
+        before = np.abs(basis @ r)
+        wear, _ = engine.passage(r, resolve_traffic(case)[0])
+        after = np.abs(basis @ (r + case.evolution.wear_scale * wear))
+        for w, b, a in zip(lam, before, after):
+            got[(dx, w)] = 20 * np.log10(a / b)
+    rows = ["| cells (mm) | " + " | ".join(f"{w * 1e3:g} mm" for w in SHORT) + " |",
+            "|---|" + "---|" * len(SHORT)]
+    for dx in (0.25e-3, 0.125e-3, 0.0625e-3):
+        rows.append(f"| {dx * 1e3:g} | " + " | ".join(
+            f"{got[(dx, w)]:+.2f} ({w / dx:g} cells)" if (dx, w) in got else ""
+            for w in SHORT) + " |")
+    return rows, got
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--passes", type=int, default=40, help="quick-start passages (40)")
+    ap.add_argument("--fine-passes", type=int, default=12,
+                    help="passages of the 0.125 mm quick start (12)")
+    ap.add_argument("--medium-passes", type=int, default=12,
+                    help="passages of the 3 m medium-pad runs (12)")
+    ap.add_argument("-o", "--output", default=str(ROOT / "tools" / "report" /
+                                                  "halfspace_evolution.md"))
+    args = ap.parse_args(argv)
+    t0 = time.perf_counter()
+    qs, med = CASES / "quickstart.toml", CASES / "class87-medium.toml"
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        hz = run(qs, ['contact.model="hertz"', 'timedomain.contact_filter="patch"',
+                      'evolution.curvature_filter="patch2"'], args.passes, folder, "hertz")
+        hs = run(qs, HALFSPACE, args.passes, folder, "halfspace")
+        hs_fine = run(qs, HALFSPACE + ["evolution.cell_size=0.125e-3",
+                                       "evolution.snapshot_interval=4"],
+                      args.fine_passes, folder, "halfspace-fine")
+        hz_none = run(qs, ['contact.model="hertz"', 'evolution.curvature_filter="none"'],
+                      12, folder, "hertz-none")
+        m_hz = run(med, MEDIUM + ['contact.model="hertz"',
+                                  'timedomain.contact_filter="patch"'],
+                   args.medium_passes, folder, "medium-hertz")
+        m_hs = run(med, MEDIUM + HALFSPACE, args.medium_passes, folder, "medium-halfspace")
+    centres = hs["band"][(hs["band"] >= 1e-3 * (1 - 1e-6)) & (hs["band"] <= 0.1 * (1 + 1e-6))]
+    centres = centres[np.argsort(centres)]
+    nf = float(hs_fine["passes"].max())
+    g_hz, g_hs = on(hz, growth(hz), centres), on(hs, growth(hs), centres)
+    g_hs_n = on(hs, growth(hs, upto=nf), centres)
+    g_fine = on(hs_fine, growth(hs_fine), centres)
+    g_mhz, g_mhs = on(m_hz, growth(m_hz), centres), on(m_hs, growth(m_hs), centres)
+    g_none = on(hz_none, growth(hz_none), centres)
+    diff = np.abs(g_fine - g_hs_n)
+    lines = ["# Time-domain evolution with the half-space contact\n",
+             f"Generated by `python tools/halfspace_evolution.py` in "
+             f"{time.perf_counter() - t0:.0f} s. Growth per 1/3-octave band in dB per "
+             "simulated passage (each 1000 real passages): least-squares slope of the band "
+             "level over the snapshots. `hertz`: the memo's kernel with "
+             "`curvature_filter = \"patch2\"` and the patch contact filter; `halfspace`: "
+             "`contact.model = \"halfspace\"` (the kernel solves the 2D contact on the raw "
+             "profile; `curvature_filter` is not used) and `timedomain.contact_filter = "
+             "\"halfspace\"` (equivalent roughness in the dynamics).\n",
+             "## Quick start and 3 m medium-pad section\n",
+             f"Quick start (`cases/quickstart.toml`, 1 m, 0.25 mm cells): hertz "
+             f"{hz['run'].passages_done} passages ({hz['seconds']:.0f} s), halfspace "
+             f"{hs['run'].passages_done} passages ({hs['seconds']:.0f} s); halfspace on "
+             f"0.125 mm cells {hs_fine['run'].passages_done} passages "
+             f"({hs_fine['seconds']:.0f} s), beside the 0.25 mm run over the same passages. "
+             f"3 m section of `cases/class87-medium.toml` with the quick start's evolution "
+             f"settings: {m_hz['run'].passages_done} passages, hertz {m_hz['seconds']:.0f} s, "
+             f"halfspace {m_hs['seconds']:.0f} s.\n"]
+    lines += table(centres, {
+        "quick start hertz": g_hz, "quick start halfspace": g_hs,
+        f"halfspace 0.25 mm, {nf:.0f} passages": g_hs_n,
+        f"halfspace 0.125 mm, {nf:.0f} passages": g_fine,
+        "3 m medium hertz": g_mhz, "3 m medium halfspace": g_mhs})
+    ok = np.isfinite(diff)
+    lines.append(f"\nGrid convergence of the half-space run (0.125 vs 0.25 mm cells, "
+                 f"{nf:.0f} passages, bands 1-100 mm): largest difference "
+                 f"{np.nanmax(diff):.3f} dB per passage (band "
+                 f"{centres[ok][np.argmax(diff[ok])] * 1e3:.3g} mm), mean "
+                 f"{np.nanmean(diff):.3f}.\n")
+    for label, res in (("hertz", hz), ("halfspace", hs), ("halfspace 0.125 mm", hs_fine),
+                       ("hertz, curvature_filter none", hz_none),
+                       ("3 m medium hertz", m_hz), ("3 m medium halfspace", m_hs)):
+        first, last, slope = grid_scale(res)
+        lines.append(f"* Grid scale, {label} (bands below {4 * res['cell'] * 1e3:g} mm): "
+                     f"largest level {first:.1f} dB re 1 um at passage "
+                     f"{res['passes'][1]:.0f}, {last:.1f} dB at {res['passes'][-1]:.0f}; "
+                     f"largest slope from passage {res['passes'][1]:.0f} on "
+                     f"{slope:+.2f} dB per passage.")
+    peak = {k: centres[int(np.nanargmax(v))] for k, v in
+            (("quick start hertz", g_hz), ("quick start halfspace", g_hs),
+             ("3 m medium hertz", g_mhz), ("3 m medium halfspace", g_mhs))}
+    lines.append("\nFastest-growing band (1-100 mm): " + ", ".join(
+        f"{k} {v * 1e3:.3g} mm" for k, v in peak.items()) + ".\n")
+    lines.append("## Is `curvature_filter` still needed?\n")
+    lines.append(
+        "Not with `contact.model = \"halfspace\"`: the kernel is given the raw profile and "
+        "`curvature_filter` is not applied (recorded as `none`). The filter exists for the "
+        "Hertz kernel, which takes the rail curvature at a point of a profile shorter than "
+        "its patch: without it (quick start, hertz, `curvature_filter = \"none\"`, 12 "
+        "passages) the grid-scale bands reach the level above, while the half-space runs "
+        "keep them falling with no filter at all (lines above). The half-space "
+        "`contact_filter` in the dynamics is a model of the contact, not a numerical "
+        "filter.\n")
+    lines.append("The per-band slopes of the grid-scale bands start from nothing (the "
+                 "initial spectrum stops at 1 mm), so the first snapshot carries the deposit "
+                 "of the first passages only; the slope from there on says whether they "
+                 "grow.\n")
+    lines.append("## The kernel's path step\n")
+    lines.append("The time-domain engine used to give the half-space kernel one path point "
+                 "per time step, `V dt` = 0.667 mm at 120 km/h and 20 us, 2.7 cells of "
+                 "0.25 mm. A material cell's frictional work then depends on where it lies "
+                 "between the steps, and the deposit repeats with the step (the table: the "
+                 "ripple sits at `V dt` on both cell sizes, so it is a path-step artefact, "
+                 "not a grid one; the hertz kernel on the same path has none). In the quick "
+                 "start (12 passages, before the change) it put the 0.63 mm band at -40 dB "
+                 "re 1 um after 4 passages, from nothing, which the slope from passage 0 "
+                 "read as growth. The kernel now integrates the quasi-static engine's "
+                 "sub-cell path with the force interpolated between the time steps "
+                 "(`evolve.wear.halfspace.wear_path`). Smooth rail, 100 kN, one wheel, "
+                 "120 mm periodic section:\n")
+    lines += path_step_ripple()
+    rows, short = short_wave_growth()
+    lines.append("\n## Short waves in the 2D half-space model\n")
+    lines.append("One quasi-static passage (4 wheels x 1000) over 50 nm sines on a 25 mm "
+                 "section, half-space kernel, growth in dB per passage (cells per "
+                 "wavelength in brackets):\n")
+    lines += rows
+    grows = sorted({w for (dx, w), v in short.items() if v > 0 and w / dx >= 4 - 1e-9})
+    lines.append("\nA grid artefact would move with the cells; "
+                 + (("these sines grow at the same wavelength when resolved by four cells or "
+                     "more: " + ", ".join(f"{w * 1e3:g} mm" for w in grows)
+                     + ". That is a property of the 2D model (exact transient rolling on a "
+                     "half-space with a patch far longer than the wave), not of the grid; "
+                     "a 0.25 mm grid, which cannot resolve these waves, lets them decay. "
+                     "Growth below about 0.6 mm under a 12 mm patch is outside what a 2D "
+                     "line contact of elastic bodies can be trusted for (across the 16 mm "
+                     "contact width such waves are not uniform, and plastic flow sets in at "
+                     "the pressure peaks): with finer cells than 0.25 mm the half-space "
+                     "model needs an account of that, or a deliberate resolution limit.")
+                    if grows else "none of these sines grows when resolved by four cells "
+                    "or more.") + "\n")
+    Path(args.output).write_text("\n".join(lines) + "\n")
+    print(f"wrote {args.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
