@@ -106,7 +106,11 @@ profile) establishes the tangential state without depositing wear: on a periodic
 runs over the end of the path, on an open one backwards from the first point at its force.
 On a periodic grid use a path step that is not a whole number of cells
 (:func:`path_steps`): with ``dl = dx`` the wheel keeps its position within a cell and the
-discrete contact edges lock. Periodic profiles wrap the profile look-up and
+discrete contact edges lock. Nor should the step be much above a cell: a material cell's
+work then depends on its position between the steps and the deposit repeats with ``dl``
+(2 % of the mean wear at 2.7 cells on a smooth rail, the mean 2.5 % low), and a force
+given once per step deposits images of its spectrum at ``1/dl -+ f``; :func:`wear_path`
+resamples such a path (the time-domain engine's ``V dt``) to about 0.62 cells. Periodic profiles wrap the profile look-up and
 the deposition only: the window cells are distinct material points, so wavelengths shorter
 than the patch are allowed.
 
