@@ -309,7 +309,7 @@ def main(argv=None) -> int:
         "hertz runs with `patch2` grow their grid-scale bands slowly from the level the "
         "first passages deposit (lines above), most likely from the force images of the "
         "`V dt` path (next section: the hertz kernel keeps that path, and the images are "
-        "25x smaller on the sub-cell one; not changed here). The half-space "
+        "25-40x smaller on the sub-cell one; not changed here). The half-space "
         "`contact_filter` in the dynamics is a model of the contact, not a numerical "
         "filter.\n")
     lines.append("The per-band slopes of the grid-scale bands start from nothing (the "
