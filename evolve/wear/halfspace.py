@@ -108,11 +108,11 @@ On a periodic grid use a path step that is not a whole number of cells
 (:func:`path_steps`): with ``dl = dx`` the wheel keeps its position within a cell and the
 discrete contact edges lock. Nor should the step be much above a cell: a material cell's
 work then depends on its position between the steps and the deposit repeats with ``dl``
-(2 % of the mean wear at 2.7 cells on a smooth rail, the mean 2.5 % low), and a force
+(2.3 % of the mean wear at 2.7 cells on a smooth rail, the mean 2.5 % low), and a force
 given once per step deposits images of its spectrum at ``1/dl -+ f``; :func:`wear_path`
-resamples such a path (the time-domain engine's ``V dt``) to about 0.62 cells. Periodic profiles wrap the profile look-up and
-the deposition only: the window cells are distinct material points, so wavelengths shorter
-than the patch are allowed.
+resamples such a path (the time-domain engine's ``V dt``) to about 0.62 cells.
+Periodic profiles wrap the profile look-up and the deposition only: the window cells are
+distinct material points, so wavelengths shorter than the patch are allowed.
 
 Edge regimes (counts, ``evolve.wear.kernel.COUNT_*`` slots; never NaN)
 ----------------------------------------------------------------------
@@ -928,11 +928,12 @@ def wear_path(contact_points, force, length, n_cells):
 
     Why: the kernel integrates the transient contact of each material cell along the
     path, one path point per step. A material cell's frictional work then depends on where
-    it lies relative to the steps (its phase ``x mod dl``), an O(dl^1.5..2) quadrature error
-    of the contact's entry, stick-slip and exit events that repeats with the path step: on a
-    smooth rail at constant load a step of 2.67 cells (the time-domain path ``V dt`` at
-    120 km/h and 20 us, 0.25 mm cells) deposits a ripple of 2 % of the mean wear at
-    ``lambda = dl`` (0.67 mm), 0.2 % at 0.62 cells, and the mean wear itself is 2 % low.
+    it lies relative to the steps (its phase ``x mod dl``), a quadrature error of the
+    contact's entry, stick-slip and exit events (measured to fall like ``dl^1.75``) that
+    repeats with the path step: on a smooth rail at constant load a step of 2.67 cells (the
+    time-domain path ``V dt`` at 120 km/h and 20 us, 0.25 mm cells) deposits a ripple of
+    2.3 % of the mean wear at ``lambda = dl`` (0.67 mm), 0.07 % below 1 mm at 0.62 cells,
+    and the mean wear itself is 2.5 % low (0.4 % at 0.62 cells; tests).
     And a force known at one point per step ``dl`` deposits images of its spectrum at
     ``1/dl -+ f``: long-wavelength force content (sleeper passing, P2) lands in the
     grid-scale bands. Neither is physics; both vanish as the path step goes below the cell
