@@ -466,3 +466,34 @@ def test_wear_path_keeps_a_path_that_is_already_fine():
     fw = np.full(700, F)
     xs, fs = hs.wear_path(xw, fw, 0.1, 400)
     assert xs is xw or np.array_equal(xs, xw)
+
+
+def test_short_waves_grow_at_their_wavelength_not_at_the_grid_scale():
+    """One quasi-static passage (four wheels x 1000) over 50 nm sines on a 25 mm section:
+    0.25 mm grows on 0.125 and on 0.0625 mm cells alike (measured +9.0 and +11.4 dB) and
+    1 mm falls on both (-19.0, -19.9 dB): the short-wave growth of the 2D model stays at its
+    wavelength when the cells are halved, so it is not a grid artefact. On 0.25 mm cells,
+    which cannot resolve it, 0.5 mm falls (-1.3 dB) where 0.125 mm cells grow it (+2.4)."""
+    from evolve.evolution.engine import build_engine
+    from evolve.evolution.initial import evolution_grid, initial_profile
+    from evolve.evolution.traffic import resolve_traffic
+
+    def one_passage(dx, lam):
+        case = load_case("cases/quickstart.toml", [
+            "evolution.section_length=0.025", f"evolution.cell_size={dx}",
+            'evolution.dynamics="quasistatic"', 'contact.model="halfspace"',
+            'evolution.initial="sines"', f"evolution.initial_sine_wavelengths={lam}",
+            f"evolution.initial_sine_amplitudes_um={[0.05] * len(lam)}"])
+        grid = evolution_grid(case)
+        r = initial_profile(case, grid)
+        wear, _ = build_engine(case, grid).passage(r, resolve_traffic(case)[0])
+        basis = np.exp(-2j * np.pi * grid.x[None, :] / np.asarray(lam)[:, None])
+        after = r + case.evolution.wear_scale * wear
+        return 20 * np.log10(np.abs(basis @ after) / np.abs(basis @ r))
+
+    g1, g2 = (one_passage(dx, [1e-3, 0.25e-3]) for dx in (0.125e-3, 0.0625e-3))
+    assert g1[1] > 5.0 and g2[1] > 5.0 and abs(g1[1] - g2[1]) < 4.0, (g1, g2)
+    assert g1[0] < -10.0 and g2[0] < -10.0 and abs(g1[0] - g2[0]) < 2.0, (g1, g2)
+    coarse = one_passage(0.25e-3, [0.5e-3])
+    fine = one_passage(0.125e-3, [0.5e-3])
+    assert coarse[0] < 0.0 < fine[0], (coarse, fine)
