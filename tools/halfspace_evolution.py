@@ -274,9 +274,11 @@ def main(argv=None) -> int:
                  f"{np.nanmax(diff):.3f} dB per passage (band "
                  f"{centres[ok][np.argmax(diff[ok])] * 1e3:.3g} mm), over 2.5-100 mm "
                  f"{np.max(diff[long]):.3f}. The 1-2 mm bands fall more slowly on the finer "
-                 "grid because it resolves waves below 0.6 mm, which the 2D half-space "
-                 "model grows (next lines and the last section) and which feed the 1-2 mm "
-                 "bands as they rise; on small seeded sines over two passages (slow test "
+                 "grid, which resolves the waves below 0.6 mm that the 2D half-space model "
+                 "grows (next lines and the last section); the difference most likely comes "
+                 "from those waves as they rise (coupling, or leakage of their level into "
+                 "the neighbouring bands), since on small seeded sines over two passages "
+                 "(slow test "
                  "`test_time_domain_halfspace_grid_scale_decays_and_growth_is_grid_converged`) "
                  "the two grids agree within 0.3 dB per passage at 1.5 mm.\n")
     for label, res in (("hertz", hz), ("halfspace", hs), ("halfspace 0.125 mm", hs_fine),
