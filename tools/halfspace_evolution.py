@@ -22,7 +22,7 @@ tells a grid artefact (it moves with the cells) from a property of the 2D model 
 at its wavelength).
 
 Usage: ``python tools/halfspace_evolution.py [--passes N] [--medium-passes N]
-[-o tools/report/halfspace_evolution.md]``; about 10 min on 2 cores.
+[-o tools/report/halfspace_evolution.md]``; about 5 min on 2 cores.
 """
 
 from __future__ import annotations

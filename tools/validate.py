@@ -500,7 +500,7 @@ HALFSPACE_SECTION = (
     "from 1 mm to 100 mm, the grid-scale bands, 0.25 vs 0.125 mm cells, the kernel's path "
     "step, short waves in the 2D model, whether `curvature_filter` is still needed) are in "
     "[halfspace_evolution.md](halfspace_evolution.md), written by "
-    "`python tools/halfspace_evolution.py` (about 10 min on 2 cores, so not part of this "
+    "`python tools/halfspace_evolution.py` (about 5 min on 2 cores, so not part of this "
     "script); the growth rate G of the half-space kernel beside the memo variants is in "
     "[halfspace_table.md](halfspace_table.md) (`tools/halfspace_table.py`).\n")
 
