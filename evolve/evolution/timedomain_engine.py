@@ -30,6 +30,14 @@ the extended grid. ``restart`` runs every passage from static equilibrium with t
 settled run-in (run-in, section and the wheelbase beyond it: about 20 m of travel for
 3 m of section on the reference case); both give one passage of every wheel over every
 cell on the profile as it was at the start of the passage.
+
+With ``contact.model = "halfspace"`` the kernel does not step with the dynamics: ``V dt``
+(0.67 mm at 120 km/h and 20 us) is several cells, and a path step above the cell size
+leaves a deposit ripple at ``lambda = V dt`` and images of the force spectrum at
+``1/(V dt) -+ f`` in the grid-scale bands. It integrates the path of the quasi-static
+engine instead (about 0.62 cells per step, :func:`evolve.wear.halfspace.path_steps`), the
+force interpolated linearly between the time steps
+(:func:`evolve.wear.halfspace.wear_path`). The ``hertz`` kernel keeps the time-domain path.
 """
 
 from __future__ import annotations
@@ -78,6 +86,8 @@ class TimeDomainEngine(PassageEngine):
         self.last_paths: list[tuple[np.ndarray, np.ndarray]] = []
         #: the whole time-domain result of the last passage
         self.last_result = None
+        #: the half-space kernel runs on a sub-cell path (module notes)
+        self.halfspace = getattr(case.contact, "model", "hertz") == "halfspace"
 
     def describe(self) -> dict:
         """Settings recorded in the run file, with the settled run-in of each traffic speed
@@ -89,7 +99,9 @@ class TimeDomainEngine(PassageEngine):
                 "model_length": self.model.length, "contact_filter": td.contact_filter,
                 "curvature_filter": self.curvature_profiles.mode,
                 "run_in": run_in, "running": td.running,
-                "wear": "evolve.wear.passage_wear, path folded onto the periodic section"}
+                "wear": "evolve.wear.passage_wear, path folded onto the periodic section"
+                        + (", sub-cell path (evolve.wear.halfspace.wear_path)"
+                           if self.halfspace else "")}
 
     def _case_for(self, speed: float) -> tuple[Case, int, RunIn]:
         """The case with the reduced time step and the settled run-in for *speed*, the steps
@@ -242,12 +254,13 @@ class TimeDomainEngine(PassageEngine):
 
     def passage(self, profile, condition: TrafficCondition):
         from ..wear import passage_wear
+        from ..wear.halfspace import wear_path
 
         case, m, run_in = self._case_for(condition.speed)
         get = self._continuous_paths if self.continuous else self._restart_paths
         paths, res = get(profile, condition)
         self.last_result = res
-        n, dx = self.grid.n_cells, self.grid.cell_size
+        n, dx, L = self.grid.n_cells, self.grid.cell_size, self.grid.length
         seen = self.curvature_profiles(profile)
         total = np.zeros(n)
         nw = self.n_wheels
@@ -258,7 +271,8 @@ class TimeDomainEngine(PassageEngine):
         def wheel(i):
             xw, fw, ext_index, x0 = paths[i]
             ext = np.ascontiguousarray(seen[i][ext_index])
-            return passage_wear(case.contact, case.vehicle.wheel_radius, ext, x0, dx, xw, fw,
+            xk, fk = wear_path(xw, fw, L, n) if self.halfspace else (xw, fw)  # module notes
+            return passage_wear(case.contact, case.vehicle.wheel_radius, ext, x0, dx, xk, fk,
                                 traction=condition.traction, periodic=False)
 
         # the wheels' kernels are independent and release the GIL: on up to two threads
