@@ -1,0 +1,77 @@
+"""Benchmark of the contact models in the time-domain engine: one passage of the reference
+case per ``contact.model`` and ``timedomain.contact_filter``, ratios to hertz + patch.
+
+Reference case: ``cases/class87-medium.toml`` as a time-domain evolution (3 m section,
+12,000 cells of 0.25 mm, four wheels, 120 km/h, continuous running), the quick start's
+initial roughness spectrum. Engines are built once and warmed up (run-in, compilation);
+then their passages are interleaved (``--repeats`` rounds) and the median wall time of
+each is compared with the first in the same process, under the same machine load.
+
+    python tools/bench_contact.py [--repeats 8] [--running continuous|restart]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from evolve.case import load_case  # noqa: E402
+from evolve.evolution.engine import build_engine  # noqa: E402
+from evolve.evolution.initial import initial_profile  # noqa: E402
+from evolve.evolution.traffic import resolve_traffic  # noqa: E402
+
+SETTINGS = ["evolution.initial=\"spectrum\"",
+            "evolution.initial_band_wavelengths=[0.2, 0.1, 0.05, 0.025, 0.01, 0.005]",
+            "evolution.initial_band_levels_db=[10.0, 5.0, 0.0, -5.0, -10.0, -15.0]",
+            "evolution.wear_scale=10", 'evolution.dynamics="timedomain"',
+            'supports.damping_law="viscous"']
+COMBOS = (("hertz", "patch"), ("halfspace", "patch"), ("halfspace", "halfspace"))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=8)
+    ap.add_argument("--running", default="continuous", choices=("continuous", "restart"))
+    args = ap.parse_args()
+    print(f"machine: {platform.platform()}, cpu_count {os.cpu_count()}, python "
+          f"{platform.python_version()}; load average {os.getloadavg()[0]:.2f}")
+    engines = {}
+    for model, filt in COMBOS:
+        case = load_case(ROOT / "cases" / "class87-medium.toml", SETTINGS + [
+            f'contact.model="{model}"', f'timedomain.contact_filter="{filt}"',
+            f'timedomain.running="{args.running}"'])
+        engine = build_engine(case)
+        engine.validate()
+        engines[(model, filt)] = engine
+    first = next(iter(engines.values()))
+    profile = initial_profile(first.case, first.grid)
+    cond = resolve_traffic(first.case)[0]
+    for engine in engines.values():
+        engine.passage(profile, cond)
+    walls = {k: [] for k in engines}
+    for _ in range(args.repeats):
+        for k, engine in engines.items():
+            t0 = time.perf_counter()
+            engine.passage(profile, cond)
+            walls[k].append(time.perf_counter() - t0)
+    ref = float(np.median(walls[COMBOS[0]]))
+    print(f"{'contact.model':14s} {'contact_filter':15s} {'median s/passage':>17s} "
+          f"{'vs hertz+patch':>15s}   ({args.running} running)")
+    for (model, filt), w in walls.items():
+        med = float(np.median(w))
+        print(f"{model:14s} {filt:15s} {med:17.3f} {med / ref:15.2f}")
+    print(f"load average at the end {os.getloadavg()[0]:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
