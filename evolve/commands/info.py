@@ -26,7 +26,8 @@ def run(args) -> int:
         ("variant", info["variant"]),
         ("dynamics", info["dynamics"] + "".join(
             f", {k} {v}" for k, v in sorted(info["engine"].items())
-            if k in ("curvature_filter", "path_step", "time_step_max"))),
+            if k in ("curvature_filter", "path_step", "time_step_max", "running",
+                     "contact_filter"))),
         ("evolve version", f"{info['evolve_version']} (run-file format {info['runfile_format']}; "
                            f"numba {info['numba_version'] or 'not recorded'})"),
         ("passages", f"{info['passages_done']} of {info['target_passes']} "
