@@ -98,6 +98,8 @@ def test_four_wheel_sinusoid_growth_matches_the_harmonic_balance_linear_model(pa
     for lam in [WAVELENGTHS[i] for i in (0, 2, 3, 4)]:
         basis = np.exp(-2j * np.pi * x / lam)
         r = AMPLITUDE * np.sin(2 * np.pi * x / lam)
+        engine = build_engine(case)   # one passage of its own vehicle (continuous running
+        # would carry the last wavelength's vehicle on; the model and run-in are cached)
         wear, summary = engine.passage(r, resolve_traffic(case)[0])
         assert summary.full_slip.sum() == 0 and summary.contact_loss.sum() == 0
         before = abs(np.mean(r * basis))

@@ -384,6 +384,8 @@ def section_sine_growth(out: list[str]) -> None:
             for lam in wavelengths:
                 basis = np.exp(-2j * np.pi * x / lam)
                 r = amp * np.sin(2 * np.pi * x / lam)
+                engine = build_engine(case)   # a vehicle of its own for each sinusoid (the
+                # model and the run-in are cached)
                 wear, _ = engine.passage(r, resolve_traffic(case)[0])
                 before = abs(np.mean(r * basis))
                 g_td = (abs(np.mean((r + wear) * basis)) - before) / before

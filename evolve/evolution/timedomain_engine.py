@@ -29,7 +29,11 @@ every cell once, and the wear kernel gets the profile rolled so that the path li
 the extended grid. ``restart`` runs every passage from static equilibrium with the
 settled run-in (run-in, section and the wheelbase beyond it: about 20 m of travel for
 3 m of section on the reference case); both give one passage of every wheel over every
-cell on the profile as it was at the start of the passage.
+cell on the profile as it was at the start of the passage. A continuous engine's passages
+are successive stretches of one run: the vehicle enters each passage in the state the last
+one left it, which is right for an evolving profile (it changes little between passages)
+but not for unrelated profiles; for independent one-passage experiments build a new engine
+for each (the track model and the run-in are cached) or use ``restart``.
 
 With ``contact.model = "halfspace"`` the kernel does not step with the dynamics: ``V dt``
 (0.67 mm at 120 km/h and 20 us) is several cells, and a path step above the cell size
