@@ -117,6 +117,7 @@ class ContinuousRun:
         self.origin = self._origin0
         self.state: WheelState | None = None
         self.last_roughness = np.zeros(self.n_wheels)
+        self._rail = None          # rail displacement at the wheels, last step (m; output only)
         self.shifts = 0
 
     # -- positions -------------------------------------------------------------------------
@@ -131,7 +132,7 @@ class ContinuousRun:
         r0 = sample(X[:, None])[:, 0]
         x_local = X - self.origin
         checks.check_wheel_coupling(self.model, x_local)
-        self.state, _ = static_state(self.case, self.model, x_local, self.dt, r0)
+        self.state, self._rail = static_state(self.case, self.model, x_local, self.dt, r0)
         self.last_roughness = np.asarray(r0, dtype=float).copy()
         self.step = 0
 
@@ -163,7 +164,8 @@ class ContinuousRun:
                           float(x_local.max() + self.section_length),
                           "timedomain.model_length", "continuous running")
         out = integrate_steps(self.case, self.model, self.state, x_local, self.speed,
-                              self.dt, r)
+                              self.dt, r, rail0=self._rail)
+        self._rail = out["rail_displacement"][:, -1].copy()
         self.last_roughness = r[:, -1].copy()
         self.step += m
         out["position"] = X
