@@ -15,7 +15,7 @@ from evolve.evolution.initial import initial_profile
 from evolve.evolution.traffic import resolve_traffic
 from evolve.timedomain import Profile, track_model
 from evolve.timedomain.continuous import SEAM_RAMP, ContinuousRun
-from evolve.timedomain.shift import apply_shift, rail_shift_matrix, window_shift
+from evolve.timedomain.shift import rail_shift_matrix, window_shift
 
 CASES = Path(__file__).resolve().parents[1] / "cases"
 L = 1.2   # two sleeper spans
@@ -53,7 +53,7 @@ def test_zero_shift_is_the_identity(setup):
     er, ei = rng.standard_normal(model.n_modes), rng.standard_normal(model.n_modes)
     ei[model.weights < 1.5] = 0.0                  # real modes carry no imaginary part
     a, b = er.copy(), ei.copy()
-    apply_shift(model, window_shift(model, 0), a, b)
+    window_shift(model, 0).apply(a, b)
     assert np.abs(a - er).max() < 1e-6 and np.abs(b - ei).max() < 1e-6
 
 
@@ -67,7 +67,7 @@ def test_shifted_static_deflection_is_that_of_the_shifted_load(setup, n_spans):
     w, phi, lam = model.weights, model.vectors, model.eigenvalues
     eta = w * (phi.T @ (model.damping @ q) + lam * (phi.T @ (model.mass @ q)))
     er, ei = eta.real.copy(), eta.imag.copy()
-    apply_shift(model, window_shift(model, n_spans), er, ei)
+    window_shift(model, n_spans).apply(er, ei)
     q2, v2 = _modal_fields(model, er, ei)
     want = np.linalg.solve(model.stiffness, model.rail_vector([x0 - n_spans * s])[:, 0])
     xs = np.linspace(0.3 * model.length, 0.7 * model.length, 1500)
@@ -92,7 +92,7 @@ def test_shifted_moving_state_is_the_field_moved_back(setup):
     n = 5
     D = n * case.supports.spacing
     er, ei = st.eta_re.copy(), st.eta_im.copy()
-    apply_shift(model, window_shift(model, n), er, ei)
+    window_shift(model, n).apply(er, ei)
     q2, v2 = _modal_fields(model, er, ei)
     c = case.timedomain.end_clearance
     xs = np.linspace(c, model.length - c - D, 3000)

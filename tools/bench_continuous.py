@@ -6,7 +6,7 @@ Reference case: ``cases/class87-medium.toml`` as an evolution run of the time-do
 roughness spectrum, snapshot and checkpoint every 10 passages), ``timedomain.running =
 "continuous"``. Timed in one process:
 
-* ``loop``: ``evolve.evolution.api.run_evolution`` into a run file, N passages (the whole
+* ``loop``: the evolution loop (:func:`evolve.evolution.loop.run_passages`) into a run file, N passages (the whole
   controller: passages, snapshots, spectra, checkpoints with the vehicle's state); the
   resident memory is read every 100 passages (``/proc/self/statm``) and the peak at the
   end (``getrusage``);
@@ -39,10 +39,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from evolve.case import load_case  # noqa: E402
-from evolve.evolution.api import run_evolution  # noqa: E402
+from evolve.evolution.api import start_run  # noqa: E402
 from evolve.evolution.engine import build_engine  # noqa: E402
 from evolve.evolution.initial import evolution_grid, initial_profile  # noqa: E402
-from evolve.evolution.loop import Hooks  # noqa: E402
+from evolve.evolution.loop import Hooks, run_passages  # noqa: E402
+from evolve.evolution.runfile import run_lock  # noqa: E402
 from evolve.evolution.traffic import resolve_traffic  # noqa: E402
 
 SETTINGS = ["evolution.dynamics=\"timedomain\"", "supports.damping_law=\"viscous\"",
@@ -105,22 +106,12 @@ def main() -> int:
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "long.h5"
-        import evolve.evolution.loop as loop_mod
-
-        hooks = Hooks(passage=[watch])
-        original = loop_mod.run_passages
-
-        def with_hooks(*a, **k):
-            k["hooks"] = hooks
-            return original(*a, **k)
-
-        loop_mod.run_passages = with_hooks
-        try:
-            t0 = time.perf_counter()
-            res = run_evolution(case, path, passes=args.passes)
-            wall = time.perf_counter() - t0
-        finally:
-            loop_mod.run_passages = original
+        t0 = time.perf_counter()
+        with run_lock(path):
+            engine, profile, n = start_run(case, path, passes=args.passes)
+            res = run_passages(path, engine, profile, passages_done=0, target=n,
+                               hooks=Hooks(passage=[watch]))
+        wall = time.perf_counter() - t0
         size = path.stat().st_size
         import h5py
 

@@ -49,7 +49,7 @@ from ..errors import InputError
 from . import checks
 from .model import TrackModel
 from .passage import WheelState, integrate_steps, static_state
-from .shift import apply_shift, window_shift
+from .shift import window_shift
 
 #: m, length over which the step in a wheel's roughness between passages is faded out
 SEAM_RAMP = 0.1
@@ -146,8 +146,7 @@ class ContinuousRun:
 
     def move_window(self, n_spans: int) -> None:
         """Move the model window forward by *n_spans* sleeper spans, the state with it."""
-        apply_shift(self.model, window_shift(self.model, n_spans), self.state.eta_re,
-                    self.state.eta_im)
+        window_shift(self.model, n_spans).apply(self.state.eta_re, self.state.eta_im)
         self.origin += n_spans * self.case.supports.spacing
         self.shifts += 1
 

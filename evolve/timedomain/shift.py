@@ -166,7 +166,3 @@ def window_shift(model, n_spans: int) -> WindowShift:
         got = model._cache[key] = WindowShift(model, n_spans)
     return got
 
-
-def apply_shift(model, shift: WindowShift, eta_re: np.ndarray, eta_im: np.ndarray) -> None:
-    """``shift.apply(eta_re, eta_im)`` (the state of *model*'s time loop, in place)."""
-    shift.apply(eta_re, eta_im)
