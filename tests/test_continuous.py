@@ -275,10 +275,12 @@ def test_traffic_mix_resumes_bit_identically(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("which", ["traffic-mix", "soft-180", "halfspace-filter"])
+@pytest.mark.parametrize("which", ["traffic-mix", "soft-180", "halfspace-filter",
+                                   "halfspace-contact"])
 def test_continuous_growth_in_other_configurations(tmp_path, which):
     """Continuous against restart beyond the quick start: two vehicle types in one run,
-    the soft pad (16 m run-in) at 180 km/h, and the half-space contact filter."""
+    the soft pad (16 m run-in) at 180 km/h, the half-space contact filter, and the
+    half-space contact (kernel and filter)."""
     common = ["evolution.passes=16", "evolution.snapshot_interval=2"]
     if which == "traffic-mix":
         path, more = _mixed_case_file(tmp_path), ["evolution.section_length=1.2"]
@@ -289,11 +291,24 @@ def test_continuous_growth_in_other_configurations(tmp_path, which):
                 "evolution.initial_band_wavelengths=[0.2, 0.1, 0.05, 0.025, 0.01]",
                 "evolution.initial_band_levels_db=[10.0, 5.0, 0.0, -5.0, -10.0]",
                 "evolution.wear_scale=1000"]
-    else:
+    elif which == "halfspace-filter":
         path = CASES / "quickstart.toml"
         more = ['timedomain.contact_filter="halfspace"']
+    else:   # the half-space wear kernel on its sub-cell path
+        path = CASES / "quickstart.toml"
+        more = ['contact.model="halfspace"', 'timedomain.contact_filter="halfspace"']
     a = _rates(path, common + more, tmp_path, "restart")
     b = _rates(path, common + more, tmp_path, "continuous")
     sel = np.abs(a) > 0.05
+    if which == "halfspace-contact":
+        # bands that decay to below 1 nm rms (-60 dB re 1 um) reach the half-space kernel's
+        # deposit noise (0.07 % ripple of a mean wear of about 1 um per simulated passage,
+        # about 0.7 nm): there the rate follows where the sub-cell path points fall in the
+        # cells (a fixed phase per wheel when running continuously), not the physics
+        # (measured: 3.2-80 mm within 0.5 %; 0.8-2.5 mm at -66 to -77 dB differ by 5-41 %)
+        import h5py
+
+        with h5py.File(tmp_path / "restart.h5") as f:
+            sel &= f["snapshots/band_level"][...].min(axis=0) > -60.0
     assert sel.sum() >= 3
     assert np.max(np.abs(b[sel] / a[sel] - 1)) < 0.02, (a[sel], b[sel])

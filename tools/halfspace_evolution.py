@@ -4,7 +4,7 @@ Writes ``tools/report/halfspace_evolution.md`` (linked from the validation repor
 per 1/3-octave band (dB per simulated passage, least-squares slope over the snapshots,
 :func:`evolve.roughness.band_growth_rate`) from 1 mm to 100 mm for
 
-* the quick start (``cases/quickstart.toml``: 1 m section, 0.25 mm cells) with
+* the quick start (``cases/quickstart.toml``: 1.2 m section, 0.25 mm cells, continuous running) with
   ``contact.model = "hertz"`` (its ``curvature_filter = "patch2"``), with ``"halfspace"``
   and ``timedomain.contact_filter = "halfspace"``, and the half-space run on 0.125 mm
   cells (grid convergence, compared over the same passages);
@@ -254,7 +254,9 @@ def main(argv=None) -> int:
              "profile; `curvature_filter` is not used) and `timedomain.contact_filter = "
              "\"halfspace\"` (equivalent roughness in the dynamics).\n",
              "## Quick start and 3 m medium-pad section\n",
-             f"Quick start (`cases/quickstart.toml`, 1 m, 0.25 mm cells): hertz "
+             f"Quick start (`cases/quickstart.toml`, {hz['run'].case.evolution.section_length:g} m, "
+             f"0.25 mm cells, timedomain.running = "
+             f"{hz['run'].case.timedomain.running}): hertz "
              f"{hz['run'].passages_done} passages ({hz['seconds']:.0f} s), halfspace "
              f"{hs['run'].passages_done} passages ({hs['seconds']:.0f} s); halfspace on "
              f"0.125 mm cells {hs_fine['run'].passages_done} passages "
