@@ -138,6 +138,9 @@ WINDOW_FACTOR = 2.0
 _MAX_ITER = 200
 _SINGLE_AFTER = 20      # active-set iterations before one change per iteration
 _GAP_TOL = 1e-13          # m: penetration below this is round-off
+# Reassociated sums (vectorised dot products); results are reproducible on one machine,
+# not bit-equal across CPUs with other vector widths.
+_FAST = {"reassoc", "contract", "nsz"}
 
 
 @njit(cache=True)
@@ -153,6 +156,31 @@ def influence(n, dx, e_prime):
         p2 = t2 * math.log(abs(t2)) - t2
         out[d] = c * (p1 - p2)
     return out
+
+
+@njit(cache=True)
+def influence_matrix(coef):
+    """Dense symmetric Toeplitz matrix ``A[i, j] = coef[|i - j|]`` of a window (its rows are
+    contiguous, so the displacement sums vectorise)."""
+    n = coef.shape[0]
+    out = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            out[i, j] = coef[abs(i - j)]
+    return out
+
+
+@njit(cache=True, fastmath=_FAST)
+def _inv_apply(minv, b, n, tmp):
+    """``b[:n] = minv[:n, :n] @ b[:n]`` (``tmp``: workspace of ``n``)."""
+    for i in range(n):
+        s = 0.0
+        row = minv[i]
+        for j in range(n):
+            s += row[j] * b[j]
+        tmp[i] = s
+    for i in range(n):
+        b[i] = tmp[i]
 
 
 @njit(cache=True)
@@ -227,43 +255,174 @@ def _remember(idx, na, cache):
         cache[1 + a] = idx[a]
 
 
+#: Most cells outside the longest contiguous run of a set for which the factors of that
+#: run (from the pool) are bordered by a Schur complement instead of a new factorisation.
+SCHUR_MAX = 8
+
+
 @njit(cache=True)
-def _factor(idx, na, col, dx, coef, mat, piv, cache, pool_m, pool_p, pool_key, pool_age):
+def new_schur(nwin):
+    """Workspace of the Schur-complement solve (:func:`_factor`): ``(z, s, spiv, epos, y,
+    t, meta)``; ``meta = [in use, run start in the set, run length, cells outside, slot]``."""
+    k = SCHUR_MAX
+    return (np.zeros((k, nwin + 1)), np.zeros((k, k)), np.zeros(k, dtype=np.int64),
+            np.zeros(k, dtype=np.int64), np.zeros(nwin + 1), np.zeros(k),
+            np.zeros(5, dtype=np.int64))
+
+
+@njit(cache=True)
+def _pooled(na, col, dx, cm, pool_m, pool_p, pool_key, pool_age):
+    """Pool slot holding the factors of the contiguous bordered matrix of size ``na`` (least
+    recently used slot replaced); ``-2`` for a singular matrix."""
+    pool_age[0] += 1
+    k = pool_key.shape[0]
+    old = 1
+    for slot in range(1, k):
+        if pool_key[slot] == na:
+            pool_age[slot] = pool_age[0]
+            return slot
+        if pool_age[slot] < pool_age[old]:
+            old = slot
+    m = pool_m[old]
+    for a in range(na):
+        for b in range(na):
+            m[a, b] = cm[a, b]
+        m[a, na] = col
+        m[na, a] = dx
+    m[na, na] = 0.0
+    pool_age[old] = pool_age[0]
+    if not _lu(m, pool_p[old], na + 1):
+        pool_key[old] = -1
+        return -2
+    # keep the inverse: applying it is a dense product, some 4x faster than the two
+    # triangular solves (whose rows depend on each other)
+    inv = np.empty((na + 1, na + 1))
+    col_j = np.empty(na + 1)
+    for j in range(na + 1):
+        for i in range(na + 1):
+            col_j[i] = 0.0
+        col_j[j] = 1.0
+        _lu_solve(m, pool_p[old], col_j, na + 1)
+        for i in range(na + 1):
+            inv[i, j] = col_j[i]
+    for i in range(na + 1):
+        for j in range(na + 1):
+            m[i, j] = inv[i, j]
+    pool_key[old] = na
+    return old
+
+
+@njit(cache=True)
+def _schur_setup(idx, na, bpos, nb, col, dx, cm, slot, pool_m, pool_p, schur):
+    """Schur complement of the set ``idx[:na]`` about its contiguous run ``idx[bpos:bpos+nb]``
+    (factors in pool ``slot``): with the unknowns ordered ``[q_B, w; q_E]``,
+    ``M = [M_BB, M_BE; M_EB, A_EE]``, ``Z = M_BB^-1 M_BE`` and ``S = A_EE - M_EB Z``
+    (factorised). False for a singular ``S``."""
+    z, sm, spiv, epos, _, _, meta = schur
+    k = 0
+    for a in range(na):
+        if a < bpos or a >= bpos + nb:
+            epos[k] = a
+            k += 1
+    b0 = idx[bpos]
+    for e in range(k):
+        ie = idx[epos[e]]
+        ze = z[e]
+        for b in range(nb):
+            ze[b] = cm[b0 + b, ie]
+        ze[nb] = dx
+        _inv_apply(pool_m[slot], ze, nb + 1, pool_m[0, 0])
+    for e in range(k):
+        ie = idx[epos[e]]
+        for f in range(k):
+            zf = z[f]
+            v = cm[ie, idx[epos[f]]] - col * zf[nb] - _dot(cm[ie], b0, zf, 0, nb)
+            sm[e, f] = v
+    if not _lu(sm, spiv, k):
+        return False
+    meta[0] = 1
+    meta[1] = bpos
+    meta[2] = nb
+    meta[3] = k
+    meta[4] = slot
+    return True
+
+
+@njit(cache=True)
+def _schur_solve(idx, na, col, cm, pool_m, pool_p, schur, rhs):
+    """Solve with the factors of :func:`_schur_setup`; ``rhs`` (set order, border last)
+    is overwritten by the solution."""
+    z, sm, spiv, epos, y, t, meta = schur
+    bpos = meta[1]
+    nb = meta[2]
+    k = meta[3]
+    slot = meta[4]
+    b0 = idx[bpos]
+    for b in range(nb):
+        y[b] = rhs[bpos + b]
+    y[nb] = rhs[na]
+    _inv_apply(pool_m[slot], y, nb + 1, pool_m[0, 0])
+    for e in range(k):
+        ie = idx[epos[e]]
+        v = rhs[epos[e]] - col * y[nb] - _dot(cm[ie], b0, y, 0, nb)
+        t[e] = v
+    _lu_solve(sm, spiv, t, k)
+    for b in range(nb + 1):
+        v = y[b]
+        for e in range(k):
+            v -= z[e, b] * t[e]
+        y[b] = v
+    for b in range(nb):
+        rhs[bpos + b] = y[b]
+    rhs[na] = y[nb]
+    for e in range(k):
+        rhs[epos[e]] = t[e]
+
+
+@njit(cache=True)
+def _factor(idx, na, col, dx, cm, mat, piv, cache, pool_m, pool_p, pool_key, pool_age,
+            schur):
     """Factors of the bordered matrix ``[A_II, col 1; dx 1^T, 0]`` of the set ``idx[:na]``.
 
     Contiguous sets: from the pool (``pool_key`` their size; least recently used slot
-    replaced), computed once per size. Others: ``mat`` (reused if a translate of the last).
-    Returns the pool slot, ``-1`` for ``mat``, ``-2`` for a singular matrix.
+    replaced), computed once per size. Others: the factors of their longest contiguous
+    run, from the pool, bordered by a Schur complement for the up to ``SCHUR_MAX`` other
+    cells (an isolated stick cell at the trailing edge is the common case; O(k n^2)
+    instead of O(n^3)); with more, ``mat``. Both are reused for a translate of the last
+    such set. Returns the pool slot, ``-1`` for ``mat``, ``-3`` for the Schur complement,
+    ``-2`` for a singular matrix.
     """
-    pool_age[0] += 1
     if idx[na - 1] - idx[0] == na - 1:
-        k = pool_key.shape[0]
-        old = 1
-        for slot in range(1, k):
-            if pool_key[slot] == na:
-                pool_age[slot] = pool_age[0]
-                return slot
-            if pool_age[slot] < pool_age[old]:
-                old = slot
-        m = pool_m[old]
-        for a in range(na):
-            for b in range(na):
-                m[a, b] = coef[abs(a - b)]
-            m[a, na] = col
-            m[na, a] = dx
-        m[na, na] = 0.0
-        pool_age[old] = pool_age[0]
-        if not _lu(m, pool_p[old], na + 1):
-            pool_key[old] = -1
-            return -2
-        pool_key[old] = na
-        return old
+        return _pooled(na, col, dx, cm, pool_m, pool_p, pool_key, pool_age)
+    meta = schur[6]
     if _same_pattern(idx, na, cache):
-        return -1
+        if meta[0] == 0:
+            return -1
+        slot = _pooled(meta[2], col, dx, cm, pool_m, pool_p, pool_key, pool_age)
+        if slot < 0:
+            cache[0] = 0
+            return -2
+        meta[4] = slot
+        return -3
+    bpos = 0
+    nb = 1
+    run = 1
+    for a in range(1, na):
+        run = run + 1 if idx[a] == idx[a - 1] + 1 else 1
+        if run > nb:
+            nb = run
+            bpos = a - run + 1
+    if na - nb <= SCHUR_MAX:
+        slot = _pooled(nb, col, dx, cm, pool_m, pool_p, pool_key, pool_age)
+        if slot >= 0 and _schur_setup(idx, na, bpos, nb, col, dx, cm, slot, pool_m, pool_p,
+                                      schur):
+            _remember(idx, na, cache)
+            return -3
+    meta[0] = 0
     for a in range(na):
         ia = idx[a]
         for b in range(na):
-            mat[a, b] = coef[abs(ia - idx[b])]
+            mat[a, b] = cm[ia, idx[b]]
         mat[a, na] = col
         mat[na, a] = dx
     mat[na, na] = 0.0
@@ -275,19 +434,23 @@ def _factor(idx, na, col, dx, coef, mat, piv, cache, pool_m, pool_p, pool_key, p
 
 
 @njit(cache=True)
-def _factor_solve(slot, mat, piv, pool_m, pool_p, b, n):
+def _factor_solve(slot, idx, na, col, cm, mat, piv, pool_m, pool_p, schur, b):
+    """Solve the bordered system of :func:`_factor`'s result ``slot``; ``b`` (length
+    ``na + 1``) is overwritten by the solution."""
     if slot >= 0:
-        _lu_solve(pool_m[slot], pool_p[slot], b, n)
+        _inv_apply(pool_m[slot], b, na + 1, pool_m[0, 0])
+    elif slot == -3:
+        _schur_solve(idx, na, col, cm, pool_m, pool_p, schur, b)
     else:
-        _lu_solve(mat, piv, b, n)
+        _lu_solve(mat, piv, b, na + 1)
 
 
 @njit(cache=True)
-def normal_solve(h, valid, coef, dx, load, guess_cells, p, mat, rhs, idx, piv, cache, pool_m,
-                 pool_p, pool_key, pool_age):
+def normal_solve(h, valid, cm, dx, load, guess_cells, p, mat, rhs, idx, piv, cache, pool_m,
+                 pool_p, pool_key, pool_age, schur):
     """Normal contact on one window (module notes, NORM).
 
-    ``h[N]`` separation (m), ``valid[N]`` cells that exist, ``coef`` influence coefficients,
+    ``h[N]`` separation (m), ``valid[N]`` cells that exist, ``cm`` influence matrix (:func:`influence_matrix`),
     ``load`` line load P (N/m) > 0, ``p[N]`` pressure (Pa): warm start in, solution out
     (a cell with ``p > 0`` starts in the contact set; with none, the cells within
     ``guess_cells`` of the smallest ``h``). ``mat, rhs, idx, piv``: workspace of ``N + 1``;
@@ -331,14 +494,14 @@ def normal_solve(h, valid, coef, dx, load, guess_cells, p, mat, rhs, idx, piv, c
                     hmin = h[i]
             idx[0] = imin
             na = 1
-        slot = _factor(idx, na, -1.0, dx, coef, mat, piv, cache, pool_m, pool_p, pool_key,
-                       pool_age)
+        slot = _factor(idx, na, -1.0, dx, cm, mat, piv, cache, pool_m, pool_p, pool_key,
+                       pool_age, schur)
         if slot == -2:
             return delta, it, False
         for a in range(na):
             rhs[a] = -h[idx[a]]
         rhs[na] = load
-        _factor_solve(slot, mat, piv, pool_m, pool_p, rhs, na + 1)
+        _factor_solve(slot, idx, na, -1.0, cm, mat, piv, pool_m, pool_p, schur, rhs)
         delta = rhs[na]
         neg = False
         for a in range(na):
@@ -350,12 +513,26 @@ def normal_solve(h, valid, coef, dx, load, guess_cells, p, mat, rhs, idx, piv, c
                 p[idx[a]] = v
         if neg:
             continue
+        # gap check; A(d) falls with d, so A(D) sum(p) bounds the displacement of a cell
+        # whose farthest contact cell is D away: most cells are cleared by that bound
+        total = 0.0
+        for a in range(na):
+            total += rhs[a]
+        first = idx[0]
+        last = idx[na - 1]
+        contiguous = last - first == na - 1
         added = False
         for i in range(n):
             if valid[i] and not p[i] > 0.0:
+                far = max(abs(i - first), abs(i - last))
+                if h[i] - delta + cm[0, far] * total >= -_GAP_TOL:
+                    continue
                 g = h[i] - delta
-                for a in range(na):
-                    g += coef[abs(i - idx[a])] * rhs[a]
+                if contiguous:
+                    g += _dot(cm[i], first, rhs, 0, na)
+                else:
+                    for a in range(na):
+                        g += cm[i, idx[a]] * rhs[a]
                 if g < -_GAP_TOL:
                     p[i] = 1.0           # joins the set; value from the next solve
                     added = True
@@ -364,38 +541,50 @@ def normal_solve(h, valid, coef, dx, load, guess_cells, p, mat, rhs, idx, piv, c
     return delta, _MAX_ITER, False
 
 
-@njit(cache=True)
-def _displacement(coef, q, i, n):
+@njit(cache=True, fastmath=_FAST)
+def _dot(row, i0, vals, j0, n):
+    """``sum_a row[i0 + a] vals[j0 + a]``, ``a = 0 .. n-1`` (vectorised: reassociated; the
+    slices make the loop index provably non-negative, without which numba's wraparound
+    test on every load stops the vectoriser: 8x)."""
+    r = row[i0:i0 + n]
+    v = vals[j0:j0 + n]
     s = 0.0
-    for j in range(n):
-        if q[j] != 0.0:
-            s += coef[abs(i - j)] * q[j]
-    return s
-
-
-@njit(cache=True, inline="always")
-def _disp_range(coef, q, i, lo, hi):
-    s = 0.0
-    for j in range(lo, hi + 1):
-        s += coef[abs(i - j)] * q[j]
+    for a in range(n):
+        s += r[a] * v[a]
     return s
 
 
 @njit(cache=True)
-def u_prev_all(coef, q_prev, i, n):
+def _displacement(cm, q, i, n):
+    return _dot(cm[i], 0, q, 0, n)
+
+
+@njit(cache=True)
+def _disp_range(cm, q, i, lo, hi):
+    return _dot(cm[i], lo, q, lo, hi - lo + 1)
+
+
+@njit(cache=True)
+def u_prev_all(cm, q_prev, i, n):
     """Displacement difference at cell ``i`` of the previous step's traction."""
-    return _displacement(coef, q_prev, i, n)
+    return _displacement(cm, q_prev, i, n)
 
 
 @njit(cache=True)
-def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip, u_prev,
-                     mat, rhs, idx, piv, cache, pool_m, pool_p, pool_key, pool_age):
+def tangential_solve(p, q_prev, cm, dx, dl, traction, friction, q, state, slip, u_prev,
+                     u_keep, known, mat, rhs, idx, piv, cache, pool_m, pool_p, pool_key,
+                     pool_age, schur):
     """Transient tangential contact on one window (module notes, TANG).
 
     ``p[N]`` pressure (Pa), ``q_prev[N]`` traction of the previous step on the same material
     cells (Pa), ``traction`` line traction T (N/m), ``friction`` mu. Out: ``q[N]`` traction,
     ``slip[N]`` slip S over the step (m), ``state[N]`` 0 no contact, 1 stick, 2 slip with
     S > 0, 3 slip with S < 0 (in: the warm-start states, stick for new contact cells).
+    ``u_keep[N]``, ``known[N]``: the displacement difference ``A q`` of the previous step
+    at the cells where ``known`` is set (in; moved with the material like ``q_prev``), and
+    this step's at its contact cells (out). In a stick cell the solution makes it
+    ``u_prev - w dl`` and in a slip cell it is computed, so only cells entering the contact
+    need a sum over the previous traction (O(N) instead of O(N^2) per step).
     ``u_prev, mat, rhs, idx, piv, cache`` and the pool: workspace (factor reuse as in
     :func:`normal_solve`; ``dl`` must not change while they are kept).
     Returns ``(w, full_sliding, converged)``.
@@ -415,6 +604,8 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
             q[i] = 0.0
             slip[i] = 0.0
     if total <= 0.0:
+        for i in range(n):
+            known[i] = False
         return 0.0, False, True
     # loops run over the contact range [lo, hi] (q = 0 outside) and the previous traction's
     lo = 0
@@ -431,9 +622,10 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
         phi -= 1
     for i in range(n):
         if p[i] > 0.0:
-            u_prev[i] = _disp_range(coef, q_prev, i, plo, phi)
+            u_prev[i] = u_keep[i] if known[i] else _disp_range(cm, q_prev, i, plo, phi)
         else:
             u_prev[i] = 0.0
+        known[i] = False
     sgn_t = 1.0 if traction >= 0.0 else -1.0
     if abs(traction) >= friction * total:
         # full sliding: q = mu p sign(T), slip opposite to the traction
@@ -444,7 +636,7 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
         first = True
         for i in range(n):
             if p[i] > 0.0:
-                du = _disp_range(coef, q, i, lo, hi) - u_prev[i]
+                du = _disp_range(cm, q, i, lo, hi) - u_prev[i]
                 v = sigma * du
                 if first or v < worst:
                     worst = v
@@ -452,7 +644,9 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
         w = -sigma * worst / dl
         for i in range(n):
             if p[i] > 0.0:
-                slip[i] = w * dl + _disp_range(coef, q, i, lo, hi) - u_prev[i]
+                u_keep[i] = _disp_range(cm, q, i, lo, hi)
+                known[i] = True
+                slip[i] = w * dl + u_keep[i] - u_prev[i]
                 state[i] = 2 if slip[i] >= 0.0 else 3
         return w, True, True
     w = 0.0
@@ -492,19 +686,16 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
                 tslip += q[i] * dx
             elif state[i] == 1:
                 q[i] = 0.0
-        slot = _factor(idx, nh, dl, dx, coef, mat, piv, cache, pool_m, pool_p, pool_key,
-                       pool_age)
+        slot = _factor(idx, nh, dl, dx, cm, mat, piv, cache, pool_m, pool_p, pool_key,
+                       pool_age, schur)
         if slot == -2:
             return w, False, False
         for a in range(nh):
             ia = idx[a]
             v = u_prev[ia]
-            for b in range(ns):
-                j = idx[top - b]
-                v -= coef[abs(ia - j)] * q[j]
-            rhs[a] = v
+            rhs[a] = v - _disp_range(cm, q, ia, lo, hi)     # stick cells carry q = 0 here
         rhs[nh] = traction - tslip
-        _factor_solve(slot, mat, piv, pool_m, pool_p, rhs, nh + 1)
+        _factor_solve(slot, idx, nh, dl, cm, mat, piv, pool_m, pool_p, schur, rhs)
         w = rhs[nh]
         for a in range(nh):
             q[idx[a]] = rhs[a]
@@ -522,7 +713,8 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
         smax = abs(w) * dl
         for i in range(lo, hi + 1):
             if state[i] >= 2:
-                slip[i] = w * dl + _disp_range(coef, q, i, lo, hi) - u_prev[i]
+                u_keep[i] = _disp_range(cm, q, i, lo, hi)
+                slip[i] = w * dl + u_keep[i] - u_prev[i]
                 if abs(slip[i]) > smax:
                     smax = abs(slip[i])
         stol = 1e-10 * smax
@@ -557,6 +749,9 @@ def tangential_solve(p, q_prev, coef, dx, dl, traction, friction, q, state, slip
     for i in range(n):
         if state[i] <= 1:
             slip[i] = 0.0
+        if state[i] == 1:
+            u_keep[i] = u_prev[i] - w * dl
+        known[i] = state[i] >= 1
     return w, False, True
 
 
@@ -566,8 +761,9 @@ POOL_SLOTS = 32
 
 @njit(cache=True)
 def new_pool(nwin):
-    """Factor pool for windows of ``nwin`` cells: ``(matrices, pivots, keys, ages)``; slot 0
-    of ``ages`` is the clock, keys -1 mark empty slots (slot 0 unused)."""
+    """Factor pool for windows of ``nwin`` cells: ``(matrices, pivots, keys, ages)``, the
+    matrices the inverses of the contiguous bordered matrices by size; slot 0 of ``ages``
+    is the clock, keys -1 mark empty slots (slot 0 unused; its first row is scratch)."""
     k = POOL_SLOTS + 1
     keys = np.full(k, -1, dtype=np.int64)
     return (np.zeros((k, nwin + 1, nwin + 1)), np.zeros((k, nwin + 1), dtype=np.int64),
@@ -671,7 +867,7 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
         if force[k] > fmax:
             fmax = force[k]
     half, nwin = window_cells(fmax, dx, e_prime, half_width, wheel_radius, window_factor)
-    coef = influence(nwin, dx, e_prime)
+    cm = influence_matrix(influence(nwin, dx, e_prime))
     h = np.zeros(nwin)
     valid = np.zeros(nwin, dtype=np.bool_)
     p = np.zeros(nwin)
@@ -679,9 +875,13 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
     q_prev = np.zeros(nwin)
     slip = np.zeros(nwin)
     u_prev = np.zeros(nwin)
+    u_keep = np.zeros(nwin)
+    known = np.zeros(nwin, dtype=np.bool_)
     state = np.zeros(nwin, dtype=np.int64)
     pm_n, pp_n, pk_n, pa_n = new_pool(nwin)
     pm_t, pp_t, pk_t, pa_t = new_pool(nwin)
+    sc_n = new_schur(nwin)
+    sc_t = new_schur(nwin)
     mat_n = np.zeros((nwin + 1, nwin + 1))
     mat_t = np.zeros((nwin + 1, nwin + 1))
     piv_n = np.zeros(nwin + 1, dtype=np.int64)
@@ -719,8 +919,11 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
             # start) with the wheel, to the nearest cell
             if abs(s) >= nwin:
                 q[:] = 0.0
+                known[:] = False
             else:
                 _shift(q, s)
+                _shift(u_keep, s)
+                _shift(known, s)
             dcell = (xk - xk_prev) / dx
             sp = s - int(round(dcell))
             if sp != 0:
@@ -740,6 +943,7 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
             p[:] = 0.0
             q[:] = 0.0
             state[:] = 0
+            known[:] = False
             if kk >= 0:
                 counts[COUNT_CONTACT_LOSS] += 1
                 if rec_creep.shape[0] > 0:
@@ -751,17 +955,17 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
         guess = int(a_h / dx) + 1
         for i in range(nwin):
             q_prev[i] = q[i]
-        delta, _, ok_n = normal_solve(h, valid, coef, dx, fk / (2.0 * half_width), guess,
+        delta, _, ok_n = normal_solve(h, valid, cm, dx, fk / (2.0 * half_width), guess,
                                       p, mat_n, rhs, idx, piv_n, cache_n, pm_n, pp_n, pk_n,
-                                      pa_n)
+                                      pa_n, sc_n)
         edge = not ok_n
         for i in range(nwin):
             if p[i] > 0.0:
                 if i == 0 or i == nwin - 1 or not valid[i - 1] or not valid[i + 1]:
                     edge = True
-        w, full, ok_t = tangential_solve(p, q_prev, coef, dx, dl, line_t, friction, q, state,
-                                         slip, u_prev, mat_t, rhs, idx, piv_t, cache_t, pm_t,
-                                         pp_t, pk_t, pa_t)
+        w, full, ok_t = tangential_solve(p, q_prev, cm, dx, dl, line_t, friction, q, state,
+                                         slip, u_prev, u_keep, known, mat_t, rhs, idx, piv_t, cache_t, pm_t,
+                                         pp_t, pk_t, pa_t, sc_t)
         if not ok_t:
             edge = True
         if kk < 0:
@@ -784,7 +988,7 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
                 s_i = slip[i]
             elif state[i] == 0 and q_prev[i] != 0.0:
                 # left the contact during the step: its traction falls to 0 while it slips
-                s_i = w * dl + _displacement(coef, q, i, nwin) - u_prev_all(coef, q_prev, i,
+                s_i = w * dl + _displacement(cm, q, i, nwin) - u_prev_all(cm, q_prev, i,
                                                                                nwin)
             else:
                 continue
@@ -978,13 +1182,15 @@ def _approach_path(r, x0, dx, periodic, positions, force, e_prime, half_width, w
                    window_factor, out):
     n = positions.shape[0]
     half, nwin = window_cells(force, dx, e_prime, half_width, wheel_radius, window_factor)
-    coef = influence(nwin, dx, e_prime)
+    cm = influence_matrix(influence(nwin, dx, e_prime))
     h = np.zeros(nwin)
     valid = np.zeros(nwin, dtype=np.bool_)
     p = np.zeros(nwin)
     p0 = np.zeros(nwin)
     pm, pp, pk, pa = new_pool(nwin)
     pm0, pp0, pk0, pa0 = new_pool(nwin)
+    sc = new_schur(nwin)
+    sc0 = new_schur(nwin)
     mat = np.zeros((nwin + 1, nwin + 1))
     mat0 = np.zeros((nwin + 1, nwin + 1))
     piv = np.zeros(nwin + 1, dtype=np.int64)
@@ -1009,13 +1215,13 @@ def _approach_path(r, x0, dx, periodic, positions, force, e_prime, half_width, w
         for i in range(nwin):
             if not valid[i]:
                 full = False
-        d1, _, ok1 = normal_solve(h, valid, coef, dx, load, guess, p, mat, rhs, idx, piv,
-                                  cache, pm, pp, pk, pa)
+        d1, _, ok1 = normal_solve(h, valid, cm, dx, load, guess, p, mat, rhs, idx, piv,
+                                  cache, pm, pp, pk, pa, sc)
         # the smooth-rail approach depends only on the wheel's position within a cell
         if not (full and abs(frac - last_frac) < 1e-9):
             _separation(zero, x0, dx, periodic, g0, xk, wheel_radius, h, valid)
-            d0, _, ok0 = normal_solve(h, valid, coef, dx, load, guess, p0, mat0, rhs, idx,
-                                      piv0, cache0, pm0, pp0, pk0, pa0)
+            d0, _, ok0 = normal_solve(h, valid, cm, dx, load, guess, p0, mat0, rhs, idx,
+                                      piv0, cache0, pm0, pp0, pk0, pa0, sc0)
             last_frac = frac if full else -1.0
         out[k] = d1 - d0
 
