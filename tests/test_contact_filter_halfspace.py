@@ -116,12 +116,13 @@ def test_halfspace_needs_equal_static_loads():
 
 # -- the half-space kernel on the time-domain path ------------------------------------------
 
-def _sines_case(dx, wavelengths, amplitudes_um):
+def _sines_case(dx, wavelengths, amplitudes_um, model="halfspace"):
     return load_case(CASE, [f"evolution.section_length={SECTION}", f"evolution.cell_size={dx}",
                             'evolution.initial="sines"',
                             f"evolution.initial_sine_wavelengths={list(wavelengths)}",
                             f"evolution.initial_sine_amplitudes_um={list(amplitudes_um)}",
-                            'contact.model="halfspace"', 'timedomain.contact_filter="halfspace"'])
+                            f'contact.model="{model}"',
+                            f'timedomain.contact_filter="{"patch" if model == "hertz" else model}"'])
 
 
 def _harmonic_growth(case, passes):
@@ -149,18 +150,21 @@ def _harmonic_growth(case, passes):
     return np.array(out), engine, wear
 
 
-def test_time_domain_halfspace_wear_has_no_path_step_ripple():
-    """Time-domain passage with the half-space kernel and contact filter, 0.25 mm cells
-    (``V dt`` = 0.667 mm = 2.67 cells), over long waves only: the deposit below four cells
-    is below 0.1 % of the mean wear (measured 0.02 %; the kernel stepping ``V dt`` left
-    1.8 % at lambda = V dt)."""
+@pytest.mark.parametrize("model, limit", [("halfspace", 1e-3), ("hertz", 1e-4)])
+def test_time_domain_wear_has_no_path_step_ripple(model, limit):
+    """Time-domain passage, 0.25 mm cells (``V dt`` = 0.667 mm = 2.67 cells), over long
+    waves only: the deposit below four cells, relative to the mean wear, is below 0.1 %
+    with the half-space kernel and contact filter (measured 0.02 %; the kernel stepping
+    ``V dt`` left 1.8 % at lambda = V dt) and below 0.01 % with the hertz kernel (measured
+    0.0056 %; stepping ``V dt``, the images of the force spectrum at ``1/(V dt) -+ f`` left
+    0.087 %)."""
     dx = 0.25e-3
-    long_only = _sines_case(dx, [SECTION / 12, SECTION / 120], [1.0, 0.3])
+    long_only = _sines_case(dx, [SECTION / 12, SECTION / 120], [1.0, 0.3], model)
     _, engine, wear = _harmonic_growth(long_only, 1)
-    assert engine.halfspace and "sub-cell path" in engine.describe()["wear"]
+    assert "sub-cell path" in engine.describe()["wear"]
     s = np.abs(np.fft.rfft(wear - wear.mean())) * 2 / wear.size / wear.mean()
     lam = SECTION / np.maximum(np.arange(s.size), 1e-12)
-    assert s[lam < 4 * dx].max() < 1e-3
+    assert s[lam < 4 * dx].max() < limit
 
 
 @pytest.mark.slow
