@@ -299,15 +299,22 @@ def test_continuous_growth_in_other_configurations(tmp_path, which):
         more = ['contact.model="halfspace"', 'timedomain.contact_filter="halfspace"']
     a = _rates(path, common + more, tmp_path, "restart")
     b = _rates(path, common + more, tmp_path, "continuous")
-    sel = np.abs(a) > 0.05
+    import h5py
+
+    with h5py.File(tmp_path / "restart.h5") as f:
+        band = f["snapshots/band_centre"][...]
+        cell = load_case(path, common + more).evolution.cell_size
+    # bands of at least four cells: below, the wear kernels' deposit follows where the
+    # sub-cell path points fall in the cells, a fixed phase per wheel that differs between
+    # the two running modes (measured, hertz kernel with the half-space filter: 0.79 and
+    # 0.63 mm bands, growing at 0.4 and 4.9 dB per passage, differ by 3.7 and 1.2 %)
+    sel = (np.abs(a) > 0.05) & (band >= 4 * cell * (1 - 1e-9))
     if which == "halfspace-contact":
         # bands that decay to below 1 nm rms (-60 dB re 1 um) reach the half-space kernel's
         # deposit noise (0.07 % ripple of a mean wear of about 1 um per simulated passage,
         # about 0.7 nm): there the rate follows where the sub-cell path points fall in the
         # cells (a fixed phase per wheel when running continuously), not the physics
         # (measured: 3.2-80 mm within 0.5 %; 0.8-2.5 mm at -66 to -77 dB differ by 5-41 %)
-        import h5py
-
         with h5py.File(tmp_path / "restart.h5") as f:
             sel &= f["snapshots/band_level"][...].min(axis=0) > -60.0
     assert sel.sum() >= 3

@@ -96,10 +96,27 @@ Each step solves on a window of ``N`` cells centred on the wheel, half-length
 The previous step's pressure and stick/slip states, moved with the wheel to the nearest
 cell, start the next solve (warm start), while the tractions are shifted by the number of
 cells the window moved (they belong to the material). The bordered matrices
-depend only on the index differences within the contact (stick) set (Toeplitz), so LU
-factors are kept: those of contiguous sets by size in a small pool (least recently used
-replaced), the last non-contiguous one for a translate of it. A step whose sets were seen
-before costs one triangular solve per iteration, O(n^2), instead of O(n^3).
+depend only on the index differences within the contact (stick) set (Toeplitz), so their
+factors are kept: the inverses of contiguous sets by size in a small pool (least recently
+used replaced; applying an inverse is a dense product, about 4x faster than two
+triangular solves); a set with up to ``SCHUR_MAX`` cells outside its longest contiguous
+run (typically one stick cell at the trailing edge besides the leading stick zone) is
+solved with that run's pooled inverse bordered by a Schur complement, O(k n^2) instead of a
+new O(n^3) factorisation; other sets are LU-factorised, the last kept for a translate of
+it. A step whose sets were seen before costs O(n^2) per iteration.
+
+Per step, the tangential displacement of the previous traction ``u^(k-1) = A q^(k-1)`` is
+kept per material cell (moved with the tractions): a stick cell's is ``u_prev - w dl`` by
+the solution, a slip cell's is computed for its slip anyway, so only the cells that enter
+the contact need a sum over the previous traction. Outside the contact set, a cell whose
+farthest contact cell is ``D`` away has ``sum_j A(i - j) p_j >= A(D) sum_j p_j`` (``A``
+falls with distance), which clears most cells of the gap check without a sum. The sums
+run over rows of the window's dense influence matrix with reassociated (vectorised)
+additions: results agree with a sequential sum to round-off (3e-13 of the largest
+deposit on the benchmark path) and are reproducible on one machine, not bit-equal across
+CPUs of other vector widths. Cost: about 6.5 us per path point at 0.25 mm cells (a
+patch of 50 cells, a window of 112), 4.6x less than the sequential solver
+(``tools/bench_halfspace.py``).
 
 Before the first step a run-in of 5 Hertz half-lengths (or what the grid allows on an open
 profile) establishes the tangential state without depositing wear: on a periodic path it
