@@ -3,13 +3,16 @@
 Reference case: the time-domain benchmark's (``tools/bench_timedomain.py``): the four
 Class 87 wheels at 120 km/h on the soft-pad track, a 3 m section on a broadband roughness
 profile (30 sines of 1 um, 100-3000 Hz at 120 km/h), rail cells of 0.25 mm. One time-domain
-passage (:func:`evolve.timedomain.simulate_passage`) gives each wheel's path and force; the
-wear of each wheel is then computed with both kernels on the raw profile
-(:func:`evolve.wear.passage_wear`, open profile, path step ``V dt``), as the time-domain
-evolution engine does. Printed: cost per wheel step of each kernel, their ratio, and the
-cost of the whole passage (dynamics + wear of the four wheels) with each kernel, whose ratio
-is the issue's target (within 2x). A second line repeats the kernels at ``dl = dx`` (the
-quasistatic engine's path).
+passage (:func:`evolve.timedomain.simulate_passage`, from rest with its run-in) gives each
+wheel's path and force; the wear of each wheel is then computed with both kernels on the
+raw profile (:func:`evolve.wear.passage_wear`, open profile) on the sub-cell path the
+time-domain evolution engine integrates (:func:`evolve.wear.halfspace.wear_path`, about
+0.62 cells per step, the force interpolated between the time steps). Printed: cost per
+path point of each kernel, their ratio, and the cost of the whole restarted passage
+(dynamics + wear of the four wheels, one thread) with each kernel. The evolution engine's
+continuous passages cost much less in dynamics, so there the kernel weighs more:
+``tools/bench_contact.py`` measures that ratio. A second line repeats the kernels at
+``dl = dx`` (the quasistatic engine's path).
 
 Run: ``python tools/bench_halfspace.py`` (sets the thread counts to 1 before importing numpy).
 """
@@ -72,11 +75,15 @@ def main():
     t_dyn = best(lambda: simulate_passage(case, rough, x_start=0.0, x_end=3.0, model=model))
     res = simulate_passage(case, rough, x_start=0.0, x_end=3.0, model=model)
     dl = res.path_step
+    from evolve.wear.halfspace import wear_path
+
     paths = []
+    n_section = int(round(3.0 / rough.dx))
     for i in range(case.vehicle.n_wheels):
         X, F = res.position[i], res.force[i]
         sel = (X >= -0.5 * dl) & (X < 3.0 - 0.5 * dl)
-        paths.append((np.ascontiguousarray(X[sel]), np.ascontiguousarray(F[sel])))
+        xk, fk = wear_path(X[sel], F[sel], 3.0, n_section)
+        paths.append((np.ascontiguousarray(xk), np.ascontiguousarray(fk)))
     steps = sum(p[0].size for p in paths)
     hertz = dataclasses.replace(case.contact, model="hertz")
     half = dataclasses.replace(case.contact, model="halfspace")
@@ -120,13 +127,15 @@ def main():
         f"os.cpu_count() = {os.cpu_count()}, threads limited to 1, "
         f"load average at start {os.getloadavg()[0]:.2f}",
         f"reference case: {case.name}, 4 wheels, {case.operation.speed * 3.6:g} km/h, 3 m "
-        f"section, cells {rough.dx * 1e3:g} mm, path step {dl * 1e3:.3f} mm, {steps} wheel steps",
+        f"section, cells {rough.dx * 1e3:g} mm, time step path {dl * 1e3:.3f} mm, sub-cell "
+        f"path {3.0 / paths[0][0].size * 1e3:.3f} mm, {steps} path points",
         f"time-domain dynamics (simulate_passage): {t_dyn:.3f} s",
-        f"wear, hertz kernel:     {t_h:.3f} s, {1e6 * t_h / steps:8.2f} us per wheel step",
-        f"wear, halfspace kernel: {t_s:.3f} s, {1e6 * t_s / steps:8.2f} us per wheel step",
+        f"wear, hertz kernel:     {t_h:.3f} s, {1e6 * t_h / steps:8.2f} us per path point",
+        f"wear, halfspace kernel: {t_s:.3f} s, {1e6 * t_s / steps:8.2f} us per path point",
         f"kernel ratio halfspace / hertz: {t_s / t_h:.1f}x",
-        f"time-domain passage (dynamics + wear): hertz {t_dyn + t_h:.3f} s, halfspace "
-        f"{t_dyn + t_s:.3f} s, ratio {(t_dyn + t_s) / (t_dyn + t_h):.2f}x (target <= 2x)",
+        f"restarted time-domain passage (dynamics + wear, one thread): hertz "
+        f"{t_dyn + t_h:.3f} s, halfspace {t_dyn + t_s:.3f} s, ratio "
+        f"{(t_dyn + t_s) / (t_dyn + t_h):.2f}x",
         f"quasistatic path (dl = dx, periodic 3 m, one wheel): hertz "
         f"{1e6 * q_h / n:.2f} us, halfspace {1e6 * q_s / n:.2f} us per step, "
         f"ratio {q_s / q_h:.1f}x",
