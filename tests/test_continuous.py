@@ -167,6 +167,20 @@ def _rates(path, overrides, tmp_path, running):
         return f["growth/rate"][...]
 
 
+def _resolved(path, overrides, tmp_path):
+    """Bands of at least four cells in the restart run's file. Below, the wear kernels'
+    deposit follows where the sub-cell path points fall in the cells, a fixed phase per
+    wheel that differs between the two running modes (measured on the quick start, hertz
+    kernel: the 0.63 mm band grows by 7.8 dB per passage in both and differs by 0.7 %, the
+    0.79 mm band by 7 %; with the half-space filter 1.2 and 3.7 %)."""
+    import h5py
+
+    with h5py.File(tmp_path / "restart.h5") as f:
+        band = f["snapshots/band_centre"][...]
+    cell = load_case(path, overrides).evolution.cell_size
+    return band >= 4 * cell * (1 - 1e-9)
+
+
 def test_continuous_passage_wear_matches_the_restart_passage():
     """The same profile, passage after passage: wear of the continuous engine against the
     restart engine (static equilibrium, settled run-in) on the random quick-start profile."""
@@ -191,12 +205,13 @@ def test_section_of_no_whole_number_of_spans_is_refused():
 
 def test_continuous_growth_matches_the_restart_engine(tmp_path):
     """12 passages of the quick start on 0.6 m: growth per band within 2 % of the restart
-    engine's where a band grows or decays by more than 0.05 dB per passage."""
+    engine's where a band of at least four cells grows or decays by more than 0.05 dB per
+    passage."""
     more = ["evolution.section_length=0.6", "evolution.passes=12",
             "evolution.snapshot_interval=2"]
     a, b = (_rates(CASES / "quickstart.toml", more, tmp_path, running)
             for running in ("restart", "continuous"))
-    sel = np.abs(a) > 0.05
+    sel = (np.abs(a) > 0.05) & _resolved(CASES / "quickstart.toml", more, tmp_path)
     assert sel.sum() >= 5
     assert np.max(np.abs(b[sel] / a[sel] - 1)) < 0.02
 
@@ -299,17 +314,10 @@ def test_continuous_growth_in_other_configurations(tmp_path, which):
         more = ['contact.model="halfspace"', 'timedomain.contact_filter="halfspace"']
     a = _rates(path, common + more, tmp_path, "restart")
     b = _rates(path, common + more, tmp_path, "continuous")
-    import h5py
-
-    with h5py.File(tmp_path / "restart.h5") as f:
-        band = f["snapshots/band_centre"][...]
-        cell = load_case(path, common + more).evolution.cell_size
-    # bands of at least four cells: below, the wear kernels' deposit follows where the
-    # sub-cell path points fall in the cells, a fixed phase per wheel that differs between
-    # the two running modes (measured, hertz kernel with the half-space filter: 0.79 and
-    # 0.63 mm bands, growing at 0.4 and 4.9 dB per passage, differ by 3.7 and 1.2 %)
-    sel = (np.abs(a) > 0.05) & (band >= 4 * cell * (1 - 1e-9))
+    sel = (np.abs(a) > 0.05) & _resolved(path, common + more, tmp_path)
     if which == "halfspace-contact":
+        import h5py
+
         # bands that decay to below 1 nm rms (-60 dB re 1 um) reach the half-space kernel's
         # deposit noise (0.07 % ripple of a mean wear of about 1 um per simulated passage,
         # about 0.7 nm): there the rate follows where the sub-cell path points fall in the
