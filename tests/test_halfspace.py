@@ -468,12 +468,13 @@ def test_wear_path_keeps_a_path_that_is_already_fine():
     assert xs is xw or np.array_equal(xs, xw)
 
 
-def test_short_waves_grow_at_their_wavelength_not_at_the_grid_scale():
+def test_short_wave_levels_rise_only_by_the_explicit_step_overshoot():
     """One quasi-static passage (four wheels x 1000) over 50 nm sines on a 25 mm section:
-    0.25 mm grows on 0.125 and on 0.0625 mm cells alike (measured +9.0 and +11.4 dB) and
-    1 mm falls on both (-19.0, -19.9 dB): the short-wave growth of the 2D model stays at its
-    wavelength when the cells are halved, so it is not a grid artefact. On 0.25 mm cells,
-    which cannot resolve it, 0.5 mm falls (-1.3 dB) where 0.125 mm cells grow it (+2.4)."""
+    the level of 0.25 mm rises on 0.125 and on 0.0625 mm cells alike (measured +9.0 and
+    +11.2 dB) and 1 mm falls on both (-18.5, -19.6 dB). The rise is not growth: the factor
+    1 + wear_scale N_w G is negative (the wave flips sign), since G < 0 and wear_scale N_w |G|
+    > 2 (tools/report/halfspace_shortwave.md). On 0.25 mm cells 0.5 mm has |factor| < 1
+    (-1.2 dB), on 0.125 mm cells > 1 (+2.6): G is nearly the same, the step the same."""
     from evolve.evolution.engine import build_engine
     from evolve.evolution.initial import evolution_grid, initial_profile
     from evolve.evolution.traffic import resolve_traffic
@@ -489,7 +490,9 @@ def test_short_waves_grow_at_their_wavelength_not_at_the_grid_scale():
         wear, _ = build_engine(case, grid).passage(r, resolve_traffic(case)[0])
         basis = np.exp(-2j * np.pi * grid.x[None, :] / np.asarray(lam)[:, None])
         after = r + case.evolution.wear_scale * wear
-        return 20 * np.log10(np.abs(basis @ after) / np.abs(basis @ r))
+        factor = (basis @ after) / (basis @ r)
+        assert np.all(factor.real < 0), factor          # G < 0, overshooting step
+        return 20 * np.log10(np.abs(factor))
 
     g1, g2 = (one_passage(dx, [1e-3, 0.25e-3]) for dx in (0.125e-3, 0.0625e-3))
     assert g1[1] > 5.0 and g2[1] > 5.0 and abs(g1[1] - g2[1]) < 4.0, (g1, g2)

@@ -103,7 +103,9 @@ before costs one triangular solve per iteration, O(n^2), instead of O(n^3).
 
 Before the first step a run-in of 5 Hertz half-lengths (or what the grid allows on an open
 profile) establishes the tangential state without depositing wear: on a periodic path it
-runs over the end of the path, on an open one backwards from the first point at its force.
+runs over the end of the path (repeated as often as needed: a sinusoid period far shorter
+than the patch gets the full run-in), on an open one backwards from the first point at its
+force.
 On a periodic grid use a path step that is not a whole number of cells
 (:func:`path_steps`): with ``dl = dx`` the wheel keeps its position within a cell and the
 discrete contact edges lock. Nor should the step be much above a cell: a material cell's
@@ -113,6 +115,19 @@ given once per step deposits images of its spectrum at ``1/dl -+ f``; :func:`wea
 resamples such a path (the time-domain engine's ``V dt``) to about 0.62 cells.
 Periodic profiles wrap the profile look-up and the deposition only: the window cells are
 distinct material points, so wavelengths shorter than the patch are allowed.
+
+Short waves (``tools/report/halfspace_shortwave.md``)
+----------------------------------------------------
+A wave far shorter than the patch (``lambda << a``) decays: Westergaard's full-contact
+pressure ``-(pi E* Delta/lambda) sin kX`` rides on each material point, and in Carter's slip
+zone (``q = mu p``) the crests do ``mu p1 S0`` more frictional work than the troughs
+(``S0`` the smooth-rail slip of a material point through the slip zone, the slip itself
+unchanged to first order), so ``G = -(K/rho) mu S0 pi E*/lambda`` per passage (-2.9e-7 m /
+lambda at 100 kN, 15 kN, mu 0.3; the kernel within 5 % at 0.25-1 mm, grid-converged).
+The evolution's explicit step ``r <- r + wear_scale * wear`` multiplies such a wave by
+``1 + wear_scale N_w G``: below -1 when ``wear_scale N_w |G(2 dx)| > 2``, where the wave
+flips sign and its level rises. Keep ``wear_scale`` below that limit on fine grids (it
+scales with the cell size).
 
 Edge regimes (counts, ``evolve.wear.kernel.COUNT_*`` slots; never NaN)
 ----------------------------------------------------------------------
@@ -659,9 +674,9 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
     """One wheel passage over the rail cells ``r`` (the solver loop, allocation-free).
 
     As :func:`deposit_passage`, plus: ``n_run`` run-in steps before ``xw[0]`` (no wear;
-    periodic: the last ``n_run`` path points, open: points ``xw[0] - k dl`` at
-    ``force[0]``; clipped to the grid); ``rec_creep, rec_approach`` (length ``len(xw)`` or
-    0) receive the creepage ``w`` (1) and the approach (m, up to the log kernel's constant)
+    periodic: the path points before ``xw[0]``, the path repeated as often as needed;
+    open: points ``xw[0] - k dl`` at ``force[0]``, clipped to the grid); ``rec_creep,
+    rec_approach`` (length ``len(xw)`` or 0) receive the creepage ``w`` (1) and the approach (m, up to the log kernel's constant)
     per step; ``last_*`` (window length ``N``, or 0) the cell centres, pressure, traction and
     state of the last step.
     """
@@ -697,8 +712,8 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
         room = int(math.floor((xw[0] - half - x0) / dl)) if m > 0 else 0
         if room < n_run:
             n_run = max(room, 0)
-    if periodic and n_run > m:
-        n_run = m
+    if m == 0:
+        n_run = 0
     g0_prev = 0
     xk_prev = 0.0
     first = True
@@ -707,8 +722,15 @@ def roll(r, x0, dx, periodic, xw, force, dl, traction, friction, e_prime, half_w
             xk = xw[kk]
             fk = force[kk]
         elif periodic:
-            xk = xw[kk + m] - m * dl
-            fk = force[kk + m]
+            # the path repeated as often as the run-in needs (a period shorter than the
+            # run-in: the tangential state of a short sinusoid's passage must be settled)
+            j = kk
+            wraps = 0
+            while j < 0:
+                j += m
+                wraps += 1
+            xk = xw[j] - wraps * m * dl
+            fk = force[j]
         else:
             xk = xw[0] + kk * dl
             fk = force[0]
