@@ -179,6 +179,7 @@ def short_wave_growth() -> tuple[list[str], dict]:
 
     length = 0.025
     got = {}
+    flipped = {}
     for dx in (0.25e-3, 0.125e-3, 0.0625e-3):
         lam = [w for w in SHORT if w >= 2 * dx * (1 - 1e-9)]
         case = load_case(CASES / "quickstart.toml", [
@@ -190,18 +191,20 @@ def short_wave_growth() -> tuple[list[str], dict]:
         engine = build_engine(case, grid)
         r = initial_profile(case, grid)
         basis = np.exp(-2j * np.pi * grid.x[None, :] / np.asarray(lam)[:, None])
-        before = np.abs(basis @ r)
+        before = basis @ r
         wear, _ = engine.passage(r, resolve_traffic(case)[0])
-        after = np.abs(basis @ (r + case.evolution.wear_scale * wear))
+        after = basis @ (r + case.evolution.wear_scale * wear)
         for w, b, a in zip(lam, before, after):
-            got[(dx, w)] = 20 * np.log10(a / b)
+            got[(dx, w)] = 20 * np.log10(abs(a / b))
+            flipped[(dx, w)] = bool((a / b).real < 0)
     rows = ["| cells (mm) | " + " | ".join(f"{w * 1e3:g} mm" for w in SHORT) + " |",
             "|---|" + "---|" * len(SHORT)]
     for dx in (0.25e-3, 0.125e-3, 0.0625e-3):
         rows.append(f"| {dx * 1e3:g} | " + " | ".join(
-            f"{got[(dx, w)]:+.2f} ({w / dx:g} cells)" if (dx, w) in got else ""
+            f"{got[(dx, w)]:+.2f}{' (flips)' if flipped[(dx, w)] else ''} ({w / dx:g} cells)"
+            if (dx, w) in got else ""
             for w in SHORT) + " |")
-    return rows, got
+    return rows, got, flipped
 
 
 def main(argv=None) -> int:
@@ -276,8 +279,8 @@ def main(argv=None) -> int:
                  f"{np.nanmax(diff):.3f} dB per passage (band "
                  f"{centres[ok][np.argmax(diff[ok])] * 1e3:.3g} mm), over 2.5-100 mm "
                  f"{np.max(diff[long]):.3f}. The 1-2 mm bands fall more slowly on the finer "
-                 "grid, which resolves the waves below 0.6 mm that the 2D half-space model "
-                 "grows (next lines and the last section); the difference most likely comes "
+                 "grid, which carries the waves below 0.6 mm whose level the explicit wear step "
+                 "raises (next lines and the last section); the difference most likely comes "
                  "from those waves as they rise (coupling, or leakage of their level into "
                  "the neighbouring bands), since on small seeded sines over two passages "
                  "(slow test "
@@ -335,26 +338,25 @@ def main(argv=None) -> int:
                  "wave of +-30 kN at 60 mm where stated), one wheel, 120 mm periodic "
                  "section:\n")
     lines += path_step_ripple()
-    rows, short = short_wave_growth()
+    rows, short, flipped = short_wave_growth()
     lines.append("\n## Short waves in the 2D half-space model\n")
     lines.append("One quasi-static passage (4 wheels x 1000) over 50 nm sines on a 25 mm "
-                 "section, half-space kernel, growth in dB per passage (cells per "
-                 "wavelength in brackets):\n")
+                 "section, half-space kernel, change of each sine's harmonic in dB "
+                 "(|factor|; 'flips': the factor is negative, the wave changed sign; cells "
+                 "per wavelength in brackets):\n")
     lines += rows
-    grows = sorted({w for (dx, w), v in short.items() if v > 0 and w / dx >= 4 - 1e-9})
-    lines.append("\nA grid artefact would move with the cells; "
-                 + (("these sines grow at the same wavelength when resolved by four cells or "
-                     "more: " + ", ".join(f"{w * 1e3:g} mm" for w in grows)
-                     + ". That is a property of the 2D model (exact transient rolling on a "
-                     "half-space with a patch far longer than the wave), not of the grid; "
-                     "a 0.25 mm grid, which cannot resolve these waves, lets them decay. "
-                     "Whether such waves grow on a real rail depends on what the 2D elastic "
-                     "line contact leaves out (variation across the 16 mm contact width, "
-                     "plastic flow at the pressure peaks): with cells finer than 0.25 mm the "
-                     "half-space model needs an account of that, or a stated resolution "
-                     "limit.")
-                    if grows else "none of these sines grows when resolved by four cells "
-                    "or more.") + "\n")
+    rises = sorted({w for (dx, w), v in short.items() if v > 0})
+    all_flip = all(flipped[key] for key, v in short.items() if v > 0)
+    lines.append("\n" + (("The sines whose level rises (" + ", ".join(f"{w * 1e3:g} mm"
+                                                                  for w in rises)
+                           + ") all change sign: they do not grow. Their growth rate G is "
+                           "negative and wear_scale x 4 wheels x |G| > 2, so the explicit "
+                           "wear step overshoots (`tools/report/halfspace_shortwave.md`: "
+                           "G ~ -1/lambda, the stability limit of wear_scale per cell size).")
+                          if rises and all_flip else
+                          ("Rising sines: " + ", ".join(f"{w * 1e3:g} mm" for w in rises)
+                           + ("; not all change sign: see `tools/report/halfspace_shortwave.md`."
+                              if rises else "none."))) + "\n")
     Path(args.output).write_text("\n".join(lines) + "\n")
     print(f"wrote {args.output}")
     return 0
