@@ -17,9 +17,9 @@ passage 0 measures only the first deposit). Also the hertz kernel without a curv
 filter, to show what the filter is for; the smooth-rail deposit of the half-space kernel
 stepping the dynamics' ``V dt`` (2.7 cells) beside the sub-cell path
 (:func:`evolve.wear.halfspace.wear_path`) that replaced it; and the growth of short
-sines (0.125-1 mm) in one quasi-static passage on 0.25, 0.125 and 0.0625 mm cells, which
-tells a grid artefact (it moves with the cells) from a property of the 2D model (it stays
-at its wavelength).
+sines (0.125-1 mm) in one quasi-static passage on 0.25, 0.125 and 0.0625 mm cells, with
+the sign of each sine's factor (a negative factor: the explicit wear step overshoots a
+decaying wave, ``tools/halfspace_shortwave.py``).
 
 Usage: ``python tools/halfspace_evolution.py [--passes N] [--medium-passes N]
 [-o tools/report/halfspace_evolution.md]``; about 5 min on 2 cores.
