@@ -137,3 +137,63 @@ def test_short_wave_growth_rate_converges_with_the_grid():
     g1a, g1b = (passage(1e-3, n)[0] for n in (16, 32))
     assert abs(g1b / g1a - 1) < 0.015
     assert max(g8, g16, g32, g1a, g1b) < 0
+
+
+def test_closed_form_carter_slip_and_short_wave_growth():
+    """The package's closed forms (evolve.wear.halfspace.carter_slip, short_wave_growth)
+    against the numerical integral above, and S0's limits: no slip without traction, and
+    4 mu p0 a/E* at full sliding."""
+    a, a1, p0, s0 = carter_slip()
+    got = hs.carter_slip(F, C.traction, C.friction, C.plane_strain_modulus, C.half_width, RW)
+    assert got == pytest.approx((a, a1, s0), rel=1e-9)
+    g = hs.short_wave_growth(1e-3, F, C.traction, C.friction, C.plane_strain_modulus,
+                             C.half_width, RW, C.wear_coefficient / C.rail_density)
+    est = -C.wear_coefficient / C.rail_density * C.friction * s0 * math.pi * E_STAR / 1e-3
+    assert g == pytest.approx(est, rel=1e-9)
+    assert hs.carter_slip(F, 0.0, C.friction, C.plane_strain_modulus, C.half_width, RW)[2] == 0
+    full = hs.carter_slip(F, C.friction * F, C.friction, C.plane_strain_modulus,
+                          C.half_width, RW)[2]
+    assert full == pytest.approx(4 * C.friction * p0 * a / E_STAR, rel=1e-12)
+
+
+def test_wear_scale_above_the_stability_limit_is_refused(tmp_path):
+    """The quick start with the half-space contact on 0.25 mm cells: the limit is
+    2/(4 |G(0.5 mm)|) (874); wear_scale 1000 is refused with one line naming the key (exit
+    status 2, no run file), 800 is accepted; the hertz kernel has no such limit."""
+    from evolve.cli import main
+    from evolve.evolution.stability import wear_scale_limit
+
+    g = hs.short_wave_growth(0.5e-3, F, C.traction, C.friction, C.plane_strain_modulus,
+                             C.half_width, RW, C.wear_coefficient / C.rail_density)
+    assert wear_scale_limit(CASE, 0.25e-3) == pytest.approx(2 / (4 * abs(g)), rel=1e-12)
+    hertz = load_case("cases/quickstart.toml", ['contact.model="hertz"'])
+    assert wear_scale_limit(hertz, 0.25e-3) == math.inf
+    out = tmp_path / "r.h5"
+    base = ["run", "cases/quickstart.toml", "-o", str(out), "--passes", "1", "--quiet",
+            "--set", 'contact.model="halfspace"', "--set", "evolution.section_length=0.6",
+            "--set", 'evolution.dynamics="quasistatic"']
+    assert main(base + ["--set", "evolution.wear_scale=1000"]) == 2
+    assert not out.exists()
+    assert main(base + ["--set", "evolution.wear_scale=800"]) == 0
+
+
+def test_the_stability_limit_is_stable_for_the_kernel():
+    """At the limit of the check (437 on 0.125 mm cells), one quasi-static passage of the
+    four wheels multiplies a wave of two cells (0.25 mm) by a factor in (-1, 0): stable, the
+    kernel's G there being 0.82x the closed form (measured factor -0.67)."""
+    from evolve.evolution.engine import build_engine
+    from evolve.evolution.initial import evolution_grid, initial_profile
+    from evolve.evolution.stability import wear_scale_limit
+    from evolve.evolution.traffic import resolve_traffic
+    case = load_case("cases/quickstart.toml", [
+        "evolution.section_length=0.025", "evolution.cell_size=0.125e-3",
+        'evolution.dynamics="quasistatic"', 'contact.model="halfspace"',
+        'evolution.initial="sines"', "evolution.initial_sine_wavelengths=[0.25e-3]",
+        "evolution.initial_sine_amplitudes_um=[0.05]"])
+    grid = evolution_grid(case)
+    r = initial_profile(case, grid)
+    wear, _ = build_engine(case, grid).passage(r, resolve_traffic(case)[0])
+    basis = np.exp(-2j * np.pi * grid.x / 0.25e-3)
+    ratio = (basis @ wear) / (basis @ r)
+    factor = (1 + wear_scale_limit(case, 0.125e-3) * ratio).real
+    assert -1 < factor < 0

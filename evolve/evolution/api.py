@@ -19,10 +19,12 @@ def start_run(case: Case, path, *, passes: int | None = None, force: bool = Fals
     from .engine import build_engine
     from .initial import evolution_grid, initial_profile
     from .runfile import check_run_size, create_run_file
+    from .stability import check_wear_step
 
     n = passes or case.evolution.passes
     grid = evolution_grid(case)
     check_run_size(case, grid.n_cells, n)
+    check_wear_step(case, grid.cell_size)
     profile = initial_profile(case, grid)
     engine = build_engine(case, grid)
     engine.validate()  # before the run file is (re)written
