@@ -204,11 +204,12 @@ def test_section_of_no_whole_number_of_spans_is_refused():
 
 
 def test_continuous_growth_matches_the_restart_engine(tmp_path):
-    """12 passages of the quick start on 0.6 m: growth per band within 2 % of the restart
-    engine's where a band of at least four cells grows or decays by more than 0.05 dB per
-    passage."""
+    """12 passages of the quick start on 0.6 m with the memo's hertz contact: growth per
+    band within 2 % of the restart engine's where a band of at least four cells grows or
+    decays by more than 0.05 dB per passage (the half-space contact: slow tests)."""
     more = ["evolution.section_length=0.6", "evolution.passes=12",
-            "evolution.snapshot_interval=2"]
+            "evolution.snapshot_interval=2", 'contact.model="hertz"',
+            'timedomain.contact_filter="patch"']
     a, b = (_rates(CASES / "quickstart.toml", more, tmp_path, running)
             for running in ("restart", "continuous"))
     sel = (np.abs(a) > 0.05) & _resolved(CASES / "quickstart.toml", more, tmp_path)
@@ -233,7 +234,7 @@ def test_wear_threads_do_not_change_the_result(monkeypatch):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("case_file,more", [
-    ("quickstart.toml", []),
+    ("quickstart.toml", ['contact.model="hertz"', 'timedomain.contact_filter="patch"']),
     ("class87-medium.toml", ['evolution.dynamics="timedomain"', 'supports.damping_law="viscous"',
                              'evolution.initial="spectrum"',
                              "evolution.initial_band_wavelengths=[0.2, 0.1, 0.05, 0.025, 0.01]",
@@ -297,8 +298,9 @@ def test_continuous_growth_in_other_configurations(tmp_path, which):
     the soft pad (16 m run-in) at 180 km/h, the half-space contact filter, and the
     half-space contact (kernel and filter)."""
     common = ["evolution.passes=16", "evolution.snapshot_interval=2"]
+    hertz = ['contact.model="hertz"', 'timedomain.contact_filter="patch"']
     if which == "traffic-mix":
-        path, more = _mixed_case_file(tmp_path), ["evolution.section_length=1.2"]
+        path, more = _mixed_case_file(tmp_path), ["evolution.section_length=1.2"] + hertz
     elif which == "soft-180":
         path = CASES / "class87-soft.toml"
         more = ['evolution.dynamics="timedomain"', 'supports.damping_law="viscous"',
@@ -308,7 +310,7 @@ def test_continuous_growth_in_other_configurations(tmp_path, which):
                 "evolution.wear_scale=1000"]
     elif which == "halfspace-filter":
         path = CASES / "quickstart.toml"
-        more = ['timedomain.contact_filter="halfspace"']
+        more = ['contact.model="hertz"', 'timedomain.contact_filter="halfspace"']
     else:   # the half-space wear kernel on its sub-cell path
         path = CASES / "quickstart.toml"
         more = ['contact.model="halfspace"', 'timedomain.contact_filter="halfspace"']

@@ -34,6 +34,8 @@ def path_density_volume(case, xw, force, kappa):
 @pytest.mark.parametrize("running", ["restart", "continuous"])
 def test_timedomain_passage_over_one_bay_conserves_wear(running):
     case = load_case("cases/quickstart.toml", ["evolution.section_length=0.6",
+                                               'contact.model="hertz"',
+                                               'timedomain.contact_filter="patch"',
                                                "evolution.initial=\"flat\"",
                                                f'timedomain.running="{running}"'])
     engine = build_engine(case)

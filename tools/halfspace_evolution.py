@@ -6,8 +6,9 @@ per 1/3-octave band (dB per simulated passage, least-squares slope over the snap
 
 * the quick start (``cases/quickstart.toml``: 1.2 m section, 0.25 mm cells, continuous running) with
   ``contact.model = "hertz"`` (its ``curvature_filter = "patch2"``), with ``"halfspace"``
-  and ``timedomain.contact_filter = "halfspace"``, and the half-space run on 0.125 mm
-  cells (grid convergence, compared over the same passages);
+  and ``timedomain.contact_filter = "halfspace"`` (the quick start's own), and a
+  half-space pair on 0.25 and 0.125 mm cells at a wear_scale stable on both (grid
+  convergence);
 * a 3 m section of ``cases/class87-medium.toml`` (medium pad) with the quick start's
   evolution settings, hertz beside halfspace;
 
@@ -44,9 +45,11 @@ from evolve.roughness import band_growth_rate  # noqa: E402
 
 CASES = ROOT / "cases"
 HALFSPACE = ['contact.model="halfspace"', 'timedomain.contact_filter="halfspace"']
+#: wear_scale of the grid-convergence pair (0.25 and 0.125 mm cells)
+FINE_WEAR_SCALE = 400.0
 #: the quick start's evolution settings for the 3 m medium-pad section
 MEDIUM = ['evolution.dynamics="timedomain"', "evolution.section_length=3.0",
-          "evolution.cell_size=0.25e-3", "evolution.wear_scale=1000.0", "evolution.seed=1",
+          "evolution.cell_size=0.25e-3", "evolution.wear_scale=800.0", "evolution.seed=1",
           "evolution.snapshot_interval=2", "evolution.checkpoint_interval=100",
           'evolution.initial="spectrum"',
           "evolution.initial_band_wavelengths=[0.2, 0.1, 0.05, 0.025, 0.01, 0.005, 0.002, "
@@ -228,11 +231,15 @@ def main(argv=None) -> int:
         hz = run(qs, ['contact.model="hertz"', 'timedomain.contact_filter="patch"',
                       'evolution.curvature_filter="patch2"'], args.passes, folder, "hertz")
         hs = run(qs, HALFSPACE, args.passes, folder, "halfspace")
-        hs_fine = run(qs, HALFSPACE + ["evolution.cell_size=0.125e-3",
-                                       "evolution.snapshot_interval=4"],
-                      args.fine_passes, folder, "halfspace-fine")
-        hz_none = run(qs, ['contact.model="hertz"', 'evolution.curvature_filter="none"'],
-                      12, folder, "hertz-none")
+        # grid convergence at a wear_scale stable on both grids (the limit on 0.125 mm
+        # cells is 437, evolve.evolution.stability)
+        stable = HALFSPACE + [f"evolution.wear_scale={FINE_WEAR_SCALE}",
+                              "evolution.snapshot_interval=2"]
+        hs_n = run(qs, stable, args.fine_passes, folder, "halfspace-coarse")
+        hs_fine = run(qs, stable + ["evolution.cell_size=0.125e-3"], args.fine_passes, folder,
+                      "halfspace-fine")
+        hz_none = run(qs, ['contact.model="hertz"', 'timedomain.contact_filter="patch"',
+                           'evolution.curvature_filter="none"'], 12, folder, "hertz-none")
         m_hz = run(med, MEDIUM + ['contact.model="hertz"',
                                   'timedomain.contact_filter="patch"'],
                    args.medium_passes, folder, "medium-hertz")
@@ -241,7 +248,7 @@ def main(argv=None) -> int:
     centres = centres[np.argsort(centres)]
     nf = float(hs_fine["passes"].max())
     g_hz, g_hs = on(hz, growth(hz), centres), on(hs, growth(hs), centres)
-    g_hs_n = on(hs, growth(hs, upto=nf), centres)
+    g_hs_n = on(hs_n, growth(hs_n), centres)
     g_fine = on(hs_fine, growth(hs_fine), centres)
     g_mhz, g_mhs = on(m_hz, growth(m_hz), centres), on(m_hs, growth(m_hs), centres)
     diff = np.abs(g_fine - g_hs_n)
@@ -250,7 +257,8 @@ def main(argv=None) -> int:
              f"{time.perf_counter() - t0:.0f} s (run files reused where `--work` held "
              "them; the times quoted per run are the passages' computing time recorded in "
              "its run file). Growth per 1/3-octave band in dB per "
-             "simulated passage (each 1000 real passages): least-squares slope of the band "
+             f"simulated passage (each {hz['run'].case.evolution.wear_scale:g} real passages "
+             f"unless stated): least-squares slope of the band "
              "level over the snapshots. `hertz`: the memo's kernel with "
              "`curvature_filter = \"patch2\"` and the patch contact filter; `halfspace`: "
              "`contact.model = \"halfspace\"` (the kernel solves the 2D contact on the raw "
@@ -263,14 +271,15 @@ def main(argv=None) -> int:
              f"{hz['run'].passages_done} passages ({hz['seconds']:.0f} s), halfspace "
              f"{hs['run'].passages_done} passages ({hs['seconds']:.0f} s); halfspace on "
              f"0.125 mm cells {hs_fine['run'].passages_done} passages "
-             f"({hs_fine['seconds']:.0f} s), beside the 0.25 mm run over the same passages. "
+             f"({hs_fine['seconds']:.0f} s) beside the same on 0.25 mm cells, both at "
+             f"wear_scale {FINE_WEAR_SCALE:g} (stable on both grids). "
              f"3 m section of `cases/class87-medium.toml` with the quick start's evolution "
              f"settings: {m_hz['run'].passages_done} passages, hertz {m_hz['seconds']:.0f} s, "
              f"halfspace {m_hs['seconds']:.0f} s.\n"]
     lines += table(centres, {
         "quick start hertz": g_hz, "quick start halfspace": g_hs,
-        f"halfspace 0.25 mm, {nf:.0f} passages": g_hs_n,
-        f"halfspace 0.125 mm, {nf:.0f} passages": g_fine,
+        f"halfspace 0.25 mm, {nf:.0f} x {FINE_WEAR_SCALE:g}": g_hs_n,
+        f"halfspace 0.125 mm, {nf:.0f} x {FINE_WEAR_SCALE:g}": g_fine,
         "3 m medium hertz": g_mhz, "3 m medium halfspace": g_mhs})
     ok = np.isfinite(diff)
     long = ok & (centres >= 2.5e-3 * (1 - 1e-3))
@@ -314,9 +323,10 @@ def main(argv=None) -> int:
         "(line above): the grid-scale roughness explodes. The half-space runs on 0.25 mm "
         "cells keep the bands below four cells falling or flat with no filter at all. The "
         "hertz runs with `patch2` grow their grid-scale bands slowly from the level the "
-        "first passages deposit (lines above), most likely from the force images of the "
-        "`V dt` path (next section: the hertz kernel keeps that path, and the images are "
-        "25-40x smaller on the sub-cell one; not changed here). The half-space "
+        "first passages deposit (lines above): the Hertz kernel is not valid at these "
+        "wavelengths (its rail curvature changes sign within the patch); both kernels now "
+        "run on the sub-cell path (next section), which removed the force images of the "
+        "`V dt` path from those bands. The half-space "
         "`contact_filter` in the dynamics is a model of the contact, not a numerical "
         "filter.\n")
     lines.append("The per-band slopes of the grid-scale bands start from nothing (the "
@@ -340,7 +350,7 @@ def main(argv=None) -> int:
     lines += path_step_ripple()
     rows, short, flipped = short_wave_growth()
     lines.append("\n## Short waves in the 2D half-space model\n")
-    lines.append("One quasi-static passage (4 wheels x 1000) over 50 nm sines on a 25 mm "
+    lines.append("One quasi-static passage (4 wheels x wear_scale 1000) over 50 nm sines on a 25 mm "
                  "section, half-space kernel, change of each sine's harmonic in dB "
                  "(|factor|; 'flips': the factor is negative, the wave changed sign; cells "
                  "per wavelength in brackets):\n")
