@@ -36,7 +36,7 @@ def test_metrics_detect_agreement_and_disagreement():
 
 def test_compare_cli_on_a_short_run(tmp_path, capsys):
     run = tmp_path / "r.h5"
-    sets = ["--set", 'evolution.dynamics="quasistatic"',
+    sets = ["--set", 'evolution.dynamics="quasistatic"', "--set", 'contact.model="hertz"',
             "--set", "analysis.frequency_min=300", "--set", "analysis.frequency_max=1500",
             "--set", "analysis.frequency_step=5"]
     assert main(["run", str(CASES / "quickstart.toml"), "-o", str(run), "--passes", "4",

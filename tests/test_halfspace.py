@@ -483,6 +483,7 @@ def test_short_wave_levels_rise_only_by_the_explicit_step_overshoot():
         case = load_case("cases/quickstart.toml", [
             "evolution.section_length=0.025", f"evolution.cell_size={dx}",
             'evolution.dynamics="quasistatic"', 'contact.model="halfspace"',
+            "evolution.wear_scale=1000",
             'evolution.initial="sines"', f"evolution.initial_sine_wavelengths={lam}",
             f"evolution.initial_sine_amplitudes_um={[0.05] * len(lam)}"])
         grid = evolution_grid(case)

@@ -45,7 +45,8 @@ def test_unstable_wear_scale_stops_with_a_checkpoint(tmp_path, capsys):
 
     out = tmp_path / "ws.h5"
     rc = main(["run", str(CASES / "quickstart.toml"), "-o", str(out), "--passes", "3", "--quiet",
-               "--set", 'evolution.dynamics="quasistatic"', "--set", "evolution.wear_scale=1e9"])
+               "--set", 'evolution.dynamics="quasistatic"', "--set", "evolution.wear_scale=1e9",
+               "--set", 'contact.model="hertz"'])   # the half-space contact refuses it at once
     assert rc == 2 and "reduce wear_scale" in capsys.readouterr().err
     assert open_run(out).passages_done == 0          # readable, nothing half-written
 

@@ -127,6 +127,7 @@ passes = 4
 [grid]
 "evolution.dynamics" = ["quasistatic"]
 "evolution.section_length" = [0.5]
+"contact.model" = ["hertz"]
 "contact.friction" = [0.3, 0.4]
 """)
     sweep = load_sweep(p)

@@ -212,7 +212,8 @@ def short_wave_growth() -> tuple[list[str], dict]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--passes", type=int, default=40, help="quick-start passages (40)")
+    ap.add_argument("--passes", type=int, default=None,
+                    help="quick-start passages (default: the case's)")
     ap.add_argument("--fine-passes", type=int, default=8,
                     help="passages of the 0.125 mm quick start (8)")
     ap.add_argument("--medium-passes", type=int, default=12,
@@ -225,6 +226,10 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     qs, med = CASES / "quickstart.toml", CASES / "class87-medium.toml"
+    if args.passes is None:
+        from evolve.case import load_case
+
+        args.passes = load_case(qs).evolution.passes
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(args.work or tmp)
         folder.mkdir(parents=True, exist_ok=True)
@@ -287,14 +292,11 @@ def main(argv=None) -> int:
                  f"{nf:.0f} passages): over the bands 1-100 mm the largest difference is "
                  f"{np.nanmax(diff):.3f} dB per passage (band "
                  f"{centres[ok][np.argmax(diff[ok])] * 1e3:.3g} mm), over 2.5-100 mm "
-                 f"{np.max(diff[long]):.3f}. The 1-2 mm bands fall more slowly on the finer "
-                 "grid, which carries the waves below 0.6 mm whose level the explicit wear step "
-                 "raises (next lines and the last section); the difference most likely comes "
-                 "from those waves as they rise (coupling, or leakage of their level into "
-                 "the neighbouring bands), since on small seeded sines over two passages "
-                 "(slow test "
-                 "`test_time_domain_halfspace_grid_scale_decays_and_growth_is_grid_converged`) "
-                 "the two grids agree within 0.3 dB per passage at 1.5 mm.\n")
+                 f"{np.max(diff[long]):.3f}. At a wear_scale above the finer grid's "
+                 "stability limit (437 on 0.125 mm cells; an earlier round ran both at 1000) "
+                 "its waves below 0.6 mm flip sign and rise every passage, and the 1-2 mm "
+                 "bands then differed by up to 2.6 dB per passage; such runs are now "
+                 "refused (`evolve.evolution.stability`).\n")
     for label, res in (("hertz", hz), ("halfspace", hs), ("halfspace 0.125 mm", hs_fine),
                        ("hertz, curvature_filter none", hz_none),
                        ("3 m medium hertz", m_hz), ("3 m medium halfspace", m_hs)):
