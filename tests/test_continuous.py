@@ -168,11 +168,11 @@ def _rates(path, overrides, tmp_path, running):
 
 
 def _resolved(path, overrides, tmp_path):
-    """Bands of at least four cells in the restart run's file. Below, the wear kernels'
-    deposit follows where the sub-cell path points fall in the cells, a fixed phase per
-    wheel that differs between the two running modes (measured on the quick start, hertz
-    kernel: the 0.63 mm band grows by 7.8 dB per passage in both and differs by 0.7 %, the
-    0.79 mm band by 7 %; with the half-space filter 1.2 and 3.7 %)."""
+    """Bands of at least four cells in the restart run's file. Below, the wear deposit
+    follows where the path points fall in the cells, a fixed phase per wheel that differs
+    between the two running modes (measured with the hertz kernel on a sub-cell path: the
+    0.63 mm band grew by 7.8 dB per passage in both and differed by 0.7 %, the 0.79 mm band
+    by 7 %; with the half-space filter 1.2 and 3.7 %)."""
     import h5py
 
     with h5py.File(tmp_path / "restart.h5") as f:

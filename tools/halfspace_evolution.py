@@ -326,9 +326,9 @@ def main(argv=None) -> int:
         "cells keep the bands below four cells falling or flat with no filter at all. The "
         "hertz runs with `patch2` grow their grid-scale bands slowly from the level the "
         "first passages deposit (lines above): the Hertz kernel is not valid at these "
-        "wavelengths (its rail curvature changes sign within the patch); both kernels now "
-        "run on the sub-cell path (next section), which removed the force images of the "
-        "`V dt` path from those bands. The half-space "
+        "wavelengths (its rail curvature changes sign within the patch). It keeps the "
+        "`V dt` path (next section); on the sub-cell path its grid-scale bands were "
+        "26 dB lower after 40 passages, their slope nearly the same. The half-space "
         "`contact_filter` in the dynamics is a model of the contact, not a numerical "
         "filter.\n")
     lines.append("The per-band slopes of the grid-scale bands start from nothing (the "

@@ -35,16 +35,19 @@ one left it, which is right for an evolving profile (it changes little between p
 but not for unrelated profiles; for independent one-passage experiments build a new engine
 for each (the track model and the run-in are cached) or use ``restart``.
 
-The wear kernels do not step with the dynamics: ``V dt`` (0.67 mm at 120 km/h and 20 us)
-is several cells, and a path step above the cell size deposits images of the force
-spectrum at ``1/(V dt) -+ f`` in the grid-scale bands (both kernels) and, with the
-half-space kernel, a ripple at ``lambda = V dt``. They integrate the path of the
-quasi-static engine instead (about 0.62 cells per step,
-:func:`evolve.wear.halfspace.path_steps`), the force interpolated linearly between the
-time steps (:func:`evolve.wear.halfspace.wear_path`). For the hertz kernel on the quick
-start this lowers the grid-scale bands by 26 dB after 40 passages and changes the
-growth of the 1-4 mm bands by up to 0.04 dB per passage (their force was sampled at 5-6
-points per wavelength); the bands above 5 mm are unchanged within 0.01 dB per passage.
+With ``contact.model = "halfspace"`` the kernel does not step with the dynamics: ``V dt``
+(0.67 mm at 120 km/h and 20 us) is several cells, and a path step above the cell size
+leaves a deposit ripple at ``lambda = V dt`` and images of the force spectrum at
+``1/(V dt) -+ f`` in the grid-scale bands. It integrates the path of the quasi-static
+engine instead (about 0.62 cells per step, :func:`evolve.wear.halfspace.path_steps`), the
+force interpolated linearly between the time steps
+(:func:`evolve.wear.halfspace.wear_path`). The ``hertz`` kernel keeps the time-step path:
+its deposit is spread over the patch, so the images are small (0.087 % of the mean wear
+below four cells on long waves, 0.0056 % on the sub-cell path), and the sub-cell path
+would double a continuous hertz passage (0.106 s against about 0.05 s on the 3 m
+reference case). Measured on the quick start, the sub-cell path lowered the hertz run's
+grid-scale bands by 26 dB after 40 passages and changed the 1-4 mm bands by up to 0.04 dB
+per passage, the bands above 5 mm within 0.01 dB per passage.
 """
 
 from __future__ import annotations
@@ -93,6 +96,8 @@ class TimeDomainEngine(PassageEngine):
         self.last_paths: list[tuple[np.ndarray, np.ndarray]] = []
         #: the whole time-domain result of the last passage
         self.last_result = None
+        #: the half-space kernel runs on a sub-cell path (module notes)
+        self.halfspace = getattr(case.contact, "model", "hertz") == "halfspace"
 
     def describe(self) -> dict:
         """Settings recorded in the run file, with the settled run-in of each traffic speed
@@ -104,8 +109,9 @@ class TimeDomainEngine(PassageEngine):
                 "model_length": self.model.length, "contact_filter": td.contact_filter,
                 "curvature_filter": self.curvature_profiles.mode,
                 "run_in": run_in, "running": td.running,
-                "wear": "evolve.wear.passage_wear, path folded onto the periodic section, "
-                        "sub-cell path (evolve.wear.halfspace.wear_path)"}
+                "wear": "evolve.wear.passage_wear, path folded onto the periodic section"
+                        + (", sub-cell path (evolve.wear.halfspace.wear_path)"
+                           if self.halfspace else ", time-step path")}
 
     def _case_for(self, speed: float) -> tuple[Case, int, RunIn]:
         """The case with the reduced time step and the settled run-in for *speed*, the steps
@@ -275,7 +281,7 @@ class TimeDomainEngine(PassageEngine):
         def wheel(i):
             xw, fw, ext_index, x0 = paths[i]
             ext = np.ascontiguousarray(seen[i][ext_index])
-            xk, fk = wear_path(xw, fw, L, n)                               # module notes
+            xk, fk = wear_path(xw, fw, L, n) if self.halfspace else (xw, fw)  # module notes
             return passage_wear(case.contact, case.vehicle.wheel_radius, ext, x0, dx, xk, fk,
                                 traction=condition.traction, periodic=False)
 
