@@ -143,8 +143,10 @@ unchanged to first order), so ``G = -(K/rho) mu S0 pi E*/lambda`` per passage (-
 lambda at 100 kN, 15 kN, mu 0.3; the kernel within 5 % at 0.25-1 mm, grid-converged).
 The evolution's explicit step ``r <- r + wear_scale * wear`` multiplies such a wave by
 ``1 + wear_scale N_w G``: below -1 when ``wear_scale N_w |G(2 dx)| > 2``, where the wave
-flips sign and its level rises. Keep ``wear_scale`` below that limit on fine grids (it
-scales with the cell size).
+flips sign and its level rises. Evolution runs above that limit (it scales with the cell
+size: 874 on 0.25 mm cells for the quick start's contact) are refused
+(:mod:`evolve.evolution.stability`, closed forms :func:`carter_slip` and
+:func:`short_wave_growth`).
 
 Edge regimes (counts, ``evolve.wear.kernel.COUNT_*`` slots; never NaN)
 ----------------------------------------------------------------------
