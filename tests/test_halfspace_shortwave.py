@@ -103,10 +103,10 @@ def test_pressure_perturbation_is_westergaard():
     assert np.allclose(np.abs(q[slip]), C.friction * p[slip], rtol=1e-9)
 
 
-def test_explicit_wear_step_overshoots_a_decaying_short_wave():
-    """One quasi-static passage (4 wheels) over a 0.25 mm sine on 0.125 mm cells: the
-    harmonic's factor 1 + wear_scale N_w G is real and below -1 at wear_scale 1000 (the
-    'growth' of the last round), in (0, 1) at wear_scale 100: the same negative G."""
+def _two_cell_wave():
+    """One quasi-static passage of the quick start's four wheels over a 50 nm, 0.25 mm sine
+    on 0.125 mm cells (25 mm periodic section): the case, the wear harmonic per unit
+    roughness harmonic, and the number of wheels."""
     from evolve.evolution.engine import build_engine
     from evolve.evolution.initial import evolution_grid, initial_profile
     from evolve.evolution.traffic import resolve_traffic
@@ -119,8 +119,14 @@ def test_explicit_wear_step_overshoots_a_decaying_short_wave():
     r = initial_profile(case, grid)
     wear, summary = build_engine(case, grid).passage(r, resolve_traffic(case)[0])
     basis = np.exp(-2j * np.pi * grid.x / 0.25e-3)
-    ratio = (basis @ wear) / (basis @ r)          # wear harmonic per unit roughness
-    nw = len(summary.mean_wear)
+    return case, (basis @ wear) / (basis @ r), len(summary.mean_wear)
+
+
+def test_explicit_wear_step_overshoots_a_decaying_short_wave():
+    """One quasi-static passage (4 wheels) over a 0.25 mm sine on 0.125 mm cells: the
+    harmonic's factor 1 + wear_scale N_w G is real and below -1 at wear_scale 1000 (the
+    'growth' of the last round), in (0, 1) at wear_scale 100: the same negative G."""
+    _, ratio, nw = _two_cell_wave()               # wear harmonic per unit roughness
     g = ratio.real / nw                           # G per wheel passage
     assert g < 0
     assert (1 + 1000 * ratio).real < -1           # overshoot: flips sign and grows
@@ -181,19 +187,31 @@ def test_the_stability_limit_is_stable_for_the_kernel():
     """At the limit of the check (437 on 0.125 mm cells), one quasi-static passage of the
     four wheels multiplies a wave of two cells (0.25 mm) by a factor in (-1, 0): stable, the
     kernel's G there being 0.82x the closed form (measured factor -0.67)."""
-    from evolve.evolution.engine import build_engine
-    from evolve.evolution.initial import evolution_grid, initial_profile
     from evolve.evolution.stability import wear_scale_limit
-    from evolve.evolution.traffic import resolve_traffic
-    case = load_case("cases/quickstart.toml", [
-        "evolution.section_length=0.025", "evolution.cell_size=0.125e-3",
-        'evolution.dynamics="quasistatic"', 'contact.model="halfspace"',
-        'evolution.initial="sines"', "evolution.initial_sine_wavelengths=[0.25e-3]",
-        "evolution.initial_sine_amplitudes_um=[0.05]"])
-    grid = evolution_grid(case)
-    r = initial_profile(case, grid)
-    wear, _ = build_engine(case, grid).passage(r, resolve_traffic(case)[0])
-    basis = np.exp(-2j * np.pi * grid.x / 0.25e-3)
-    ratio = (basis @ wear) / (basis @ r)
+    case, ratio, _ = _two_cell_wave()
     factor = (1 + wear_scale_limit(case, 0.125e-3) * ratio).real
     assert -1 < factor < 0
+
+
+def test_stability_limit_takes_the_worst_traffic_entry_and_every_wheel(tmp_path):
+    """Two traffic entries (15 and 25 kN) and unequal wheel loads: the limit is 2 over the
+    largest sum over the wheels of |G(2 dx)|, each wheel at its own load and the entry's
+    traction (closed form evaluated here wheel by wheel)."""
+    from evolve.evolution.stability import wear_scale_limit
+
+    loads = [90e3, 100e3, 110e3, 100e3]
+    text = open("cases/quickstart.toml").read().replace(
+        "static_load = 100e3", f"static_load = {loads}")
+    text += "\n[[traffic]]\nshare = 1\n[[traffic]]\nshare = 1\ntraction = 25e3\n"
+    path = tmp_path / "mix.toml"
+    path.write_text(text)
+    case = load_case(path)
+    assert list(case.vehicle.static_load) == loads
+
+    def total(q):
+        return sum(abs(float(hs.short_wave_growth(
+            0.5e-3, f, q, C.friction, C.plane_strain_modulus, C.half_width, RW,
+            C.wear_coefficient / C.rail_density))) for f in loads)
+
+    assert total(25e3) > total(15e3)
+    assert wear_scale_limit(case, 0.25e-3) == pytest.approx(2 / total(25e3), rel=1e-12)

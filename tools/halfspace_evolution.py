@@ -175,31 +175,17 @@ def short_wave_growth() -> tuple[list[str], dict]:
     """One quasi-static passage (four wheels x 1000) over a 25 mm section with 50 nm sines
     at :data:`SHORT`, half-space kernel, on 0.25, 0.125 and 0.0625 mm cells: dB per passage
     of each sine's harmonic."""
-    from evolve.case import load_case
-    from evolve.evolution.engine import build_engine
-    from evolve.evolution.initial import evolution_grid, initial_profile
-    from evolve.evolution.traffic import resolve_traffic
+    sys.path.insert(0, str(ROOT / "tools"))
+    from halfspace_shortwave import engine_ratio
 
-    length = 0.025
     got = {}
     flipped = {}
     for dx in (0.25e-3, 0.125e-3, 0.0625e-3):
-        lam = [w for w in SHORT if w >= 2 * dx * (1 - 1e-9)]
-        case = load_case(CASES / "quickstart.toml", [
-            f"evolution.section_length={length}", f"evolution.cell_size={dx}",
-            'evolution.dynamics="quasistatic"', 'contact.model="halfspace"',
-            'evolution.initial="sines"', f"evolution.initial_sine_wavelengths={lam}",
-            f"evolution.initial_sine_amplitudes_um={[0.05] * len(lam)}"])
-        grid = evolution_grid(case)
-        engine = build_engine(case, grid)
-        r = initial_profile(case, grid)
-        basis = np.exp(-2j * np.pi * grid.x[None, :] / np.asarray(lam)[:, None])
-        before = basis @ r
-        wear, _ = engine.passage(r, resolve_traffic(case)[0])
-        after = basis @ (r + case.evolution.wear_scale * wear)
-        for w, b, a in zip(lam, before, after):
-            got[(dx, w)] = 20 * np.log10(abs(a / b))
-            flipped[(dx, w)] = bool((a / b).real < 0)
+        factors, _, _ = engine_ratio(dx, SHORT, amplitude=0.05e-6, length=0.025,
+                                     wear_scale=1000.0)
+        for w, f in factors.items():
+            got[(dx, w)] = 20 * np.log10(abs(f))
+            flipped[(dx, w)] = bool(f.real < 0)
     rows = ["| cells (mm) | " + " | ".join(f"{w * 1e3:g} mm" for w in SHORT) + " |",
             "|---|" + "---|" * len(SHORT)]
     for dx in (0.25e-3, 0.125e-3, 0.0625e-3):

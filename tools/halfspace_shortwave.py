@@ -195,10 +195,10 @@ def fit_harmonic(x, y, wavelength):
     return float(coef[0]), float(coef[1])
 
 
-def engine_ratio(dx, wavelengths, amplitude=0.05e-6, length=0.025):
+def engine_ratio(dx, wavelengths, amplitude=0.05e-6, length=0.025, wear_scale=1000.0):
     """One quasi-static passage of the quick start's vehicle over small sines on a periodic
-    section (the last round's check): complex factor of each sine's harmonic, ``(r +
-    wear_scale wear)/r``, and ``wear_scale``, wheels."""
+    section (the last round's check, at its wear_scale 1000): complex factor of each sine's
+    harmonic, ``(r + wear_scale wear)/r``, and ``wear_scale``, wheels."""
     from evolve.evolution.engine import build_engine
     from evolve.evolution.initial import evolution_grid, initial_profile
     from evolve.evolution.traffic import resolve_traffic
@@ -206,6 +206,7 @@ def engine_ratio(dx, wavelengths, amplitude=0.05e-6, length=0.025):
     case = load_case(CASE, [
         f"evolution.section_length={length}", f"evolution.cell_size={dx}",
         'evolution.dynamics="quasistatic"', 'contact.model="halfspace"',
+        f"evolution.wear_scale={wear_scale}",
         'evolution.initial="sines"', f"evolution.initial_sine_wavelengths={lam}",
         f"evolution.initial_sine_amplitudes_um={[amplitude * 1e6] * len(lam)}"])
     grid = evolution_grid(case)
